@@ -13,6 +13,8 @@ endif()
 
 option(TILTBOX_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(TILTBOX_TESTS "Build the GoogleTest suite" ON)
+option(TILTBOX_FUZZ "Build the libFuzzer targets (clang; tools/fuzz)" OFF)
+option(TILTBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/test-sanitizers)" OFF)
 
 find_package(box2d 2.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -25,7 +27,24 @@ if(TILTBOX_WERROR)
   list(APPEND TILTBOX_WARNINGS -Werror)
 endif()
 
+if(TILTBOX_SANITIZE)
+  # Any finding aborts the test that caused it.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(TILTBOX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TILTBOX_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
+if(TILTBOX_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(TILTBOX_TESTS)
   enable_testing()

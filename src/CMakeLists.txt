@@ -21,6 +21,21 @@ target_compile_options(tiltbox_core PRIVATE ${TILTBOX_WARNINGS})
 target_compile_definitions(tiltbox_core PUBLIC
   TILTBOX_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/scenes/materials")
 
+# Micromechanics of a run (engine-neutral): stress, fabric, mobilized friction, pictures.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(tiltbox_analysis STATIC
+  analysis/stress.cpp
+  analysis/slope_cells.cpp
+  analysis/micromechanics.cpp
+  analysis/vtk_writer.cpp
+  analysis/pictures.cpp
+  analysis/analysis_recorder.cpp
+)
+target_include_directories(tiltbox_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tiltbox_analysis PUBLIC tiltbox_core PRIVATE PkgConfig::CAIRO)
+target_compile_options(tiltbox_analysis PRIVATE ${TILTBOX_WARNINGS})
+
 # Engine adapters: each turns the engine-neutral model into one engine's objects.
 add_library(tiltbox_engines STATIC
   engines/engine_factory.cpp
@@ -33,5 +48,5 @@ target_link_libraries(tiltbox_engines PUBLIC tiltbox_core box2d::box2d OpenMP::O
 target_compile_options(tiltbox_engines PRIVATE ${TILTBOX_WARNINGS})
 
 add_executable(tiltbox app/main.cpp app/progress.cpp app/shear_command.cpp)
-target_link_libraries(tiltbox PRIVATE tiltbox_engines CLI11::CLI11)
+target_link_libraries(tiltbox PRIVATE tiltbox_engines tiltbox_analysis CLI11::CLI11)
 target_compile_options(tiltbox PRIVATE ${TILTBOX_WARNINGS})

@@ -14,12 +14,15 @@ add_executable(tiltbox_tests
   direct_shear_test.cpp
   adhesion_test.cpp
   slip_surface_test.cpp
+  micromechanics_test.cpp
+  fuzz_regression_test.cpp
 )
-target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines GTest::gtest_main)
+target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines tiltbox_analysis GTest::gtest_main)
 target_compile_options(tiltbox_tests PRIVATE ${TILTBOX_WARNINGS})
 target_compile_definitions(tiltbox_tests PRIVATE
   TILTBOX_BINARY="$<TARGET_FILE:tiltbox>"
-  TILTBOX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  TILTBOX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  TILTBOX_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
 add_dependencies(tiltbox_tests tiltbox)
 
 include(GoogleTest)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
 
@@ -134,6 +135,44 @@ TEST(EndToEnd, CommandLineWritesResultAndSeries) {
   ASSERT_EQ(run_cli("run " + scene + " --out " + out + " --cache-dir " + dir.file("cache") + " --quiet"), 0);
   std::ifstream again(out + "/result.json");
   EXPECT_TRUE(nlohmann::json::parse(again)["packing"]["from_cache"].get<bool>());
+}
+
+// The analysis observes and never steers: the same run with it gives the same angle, and
+// writes its tables, pictures and ParaView files; without it nothing of it is written.
+TEST(EndToEnd, AnalysisWritesItsFilesAndLeavesTheRunUnchanged) {
+  test::TempDir dir("cli-analysis");
+  nlohmann::json plain = test::small_scene();
+  nlohmann::json analysed = plain;
+  analysed["analysis"] = {{"every_deg", 2.0},
+                          {"cells", {{"along_m", 0.1}, {"length_m", 0.05}, {"rows", 3}}},
+                          {"regions", {{{"name", "toe"}, {"x_m", {0.0, 0.08}}, {"y_m", {0.0, 0.03}}}}}};
+  analysed["output"] = {{"pictures", true}, {"vtk", true}, {"contacts_csv", true}};
+  const std::string cache = " --cache-dir " + dir.file("cache") + " --quiet";
+  ASSERT_EQ(run_cli("run " + test::write_scene(dir, plain, "plain.json") + " --out " + dir.file("plain") + cache), 0);
+  ASSERT_EQ(run_cli("run " + test::write_scene(dir, analysed, "analysed.json") + " --out " + dir.file("an") + cache), 0);
+  const auto p = nlohmann::json::parse(std::ifstream(dir.file("plain") + "/result.json"));
+  const auto a = nlohmann::json::parse(std::ifstream(dir.file("an") + "/result.json"));
+  EXPECT_FALSE(p.contains("analysis"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("plain") + "/analysis"));
+  ASSERT_TRUE(a["failure_angle_deg"].is_number());
+  EXPECT_EQ(a["failure_angle_deg"], p["failure_angle_deg"]);
+  EXPECT_EQ(a["steps"], p["steps"]);
+
+  const auto& an = a["analysis"];
+  ASSERT_TRUE(an.contains("at_failure"));
+  EXPECT_EQ(an["at_failure"]["cells"], 6);
+  EXPECT_EQ(an["at_failure"]["rows"].size(), 3u);
+  EXPECT_GE(an["states"].size(), 3u);  // start, failure, end (and every 2 deg)
+  for (const auto& f : an["files"]) EXPECT_TRUE(std::filesystem::exists(dir.file("an") + "/" + f.get<std::string>())) << f;
+  for (const char* f : {"cells.csv", "regions.csv", "fabric.csv", "turnover.csv", "displacement-failure.png", "n-theta.png",
+                        "rose-failure.png", "stress-cells-failure.png", "displacement-vs-angle.png",
+                        "discs-failure.vtp", "contacts-failure.vtp", "contacts-failure.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file("an") + "/analysis/" + f)) << f;
+  }
+  std::ifstream cells(dir.file("an") + "/analysis/cells.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(cells, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 6 * an["states"].size());
 }
 
 TEST(EndToEnd, AnUnstableRunStopsWithADiagnosisAndKeepsWhatItWrote) {

@@ -134,7 +134,19 @@ INSTANTIATE_TEST_SUITE_P(
                  json{{"density", 2700}, {"friction_deg", 16}, {"kn", 1e9}, {"ks", 1e8}, {"eta_n", 1}, {"eta_s", 1},
                       {"rolling_friction", -0.1}},
                  false, "/material/rolling_friction", "(got -0.1)"},
-        BadScene{"wrong_kind", "/kind", "biaxial", false, "/kind", "must be one of"}),
+        BadScene{"wrong_kind", "/kind", "biaxial", false, "/kind", "must be one of"},
+        BadScene{"analysis_bins_not_dividing_180", "/analysis", json{{"bin_deg", 7.0}}, false, "/analysis/bin_deg",
+                 "must divide 180"},
+        BadScene{"analysis_no_rows", "/analysis", json{{"cells", {{"rows", 0}}}}, false, "/analysis/cells/rows",
+                 "must be in [1, 200]"},
+        BadScene{"analysis_cell_longer_than_band", "/analysis", json{{"cells", {{"along_m", 0.1}, {"length_m", 0.2}}}},
+                 false, "/analysis/cells", "must not exceed along_m"},
+        BadScene{"analysis_unknown_key", "/analysis", json{{"every", 1.0}}, false, "/analysis/every", "unknown key"},
+        BadScene{"analysis_region_reversed", "/analysis",
+                 json{{"regions", {{{"name", "toe"}, {"x_m", {0.2, 0.1}}, {"y_m", {0.0, 0.05}}}}}}, false,
+                 "/analysis/regions/0/x_m", "beyond the start"},
+        BadScene{"pictures_without_analysis", "/output", json{{"pictures", true}}, false, "/output",
+                 "need an analysis block"}),
     [](const ::testing::TestParamInfo<BadScene>& param_info) { return std::string(param_info.param.label); });
 
 TEST(SceneLoading, MalformedJsonNamesTheFile) {

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "analysis/analysis_recorder.h"
 #include "app/progress.h"
 #include "app/shear_command.h"
 #include "core/direct_shear.h"
@@ -174,6 +175,12 @@ int run(const RunArgs& args) {
     }
   };
 
+  std::unique_ptr<AnalysisRecorder> analysis;
+  if (scene.analysis.enabled) {
+    analysis = std::make_unique<AnalysisRecorder>(scene, out_dir);
+    hooks.on_frame = [&](const TiltFrame& f) { analysis->on_frame(f); };
+  }
+
   DiscSnapshot final_state;
   try {
     const TiltResult tilt = run_tilt_test(scene, *engine, packing, hooks, &final_state);
@@ -182,6 +189,7 @@ int run(const RunArgs& args) {
     result.update(tilt.to_json());
     result["status"] = "completed";
     result["reference"] = reference_json(scene, tilt.failure_angle_deg);
+    if (analysis) result["analysis"] = analysis->finish(tilt);
     if (scene.output.final_packing) {
       std::string rows = "x,y,r\n";
       for (std::size_t i = 0; i < final_state.size(); ++i) {

@@ -54,6 +54,7 @@ struct Contact {
   bool sliding = false;        ///< |tangential| at the Coulomb limit
   double rolling_moment = 0.0; ///< N m per rod on a (rolling resistance), 0 without it
   double adhesion_force = 0.0; ///< capillary attraction, N per rod, on top of normal_force
+  double age_s = 0.0;          ///< simulated time since the two began touching
 };
 
 /// Disc state read back in one call, structure of arrays, indexed by disc id.

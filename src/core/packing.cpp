@@ -315,6 +315,10 @@ std::vector<double> mass_fraction_per_size(const Packing& packing, const std::ve
 Packing read_packing_file(const std::string& file, const Scene& scene) {
   std::ifstream in(file);
   if (!in) throw InputError(file, "", "cannot open packing file");
+  return read_packing_stream(in, file, scene);
+}
+
+Packing read_packing_stream(std::istream& in, const std::string& file, const Scene& scene) {
   Packing p;
   std::string line;
   int line_no = 0;

@@ -2,6 +2,7 @@
 // The settled arrangement of discs a tilt test starts from, and how it is made: dense
 // frictionless deposition in the box, carving to the wedge, a slump with friction on.
 #include <functional>
+#include <istream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -79,6 +80,8 @@ Packing generate_wedge_packing(const Scene& scene, const EngineMaker& make_engin
 /// Reads x, y, r rows (metres; comma or white-space separated; '#' comments; an optional
 /// "x,y,r" header). Bad rows are InputErrors naming the file and line.
 Packing read_packing_file(const std::string& file, const Scene& scene);
+/// The same from a stream; `file` names it in messages.
+Packing read_packing_stream(std::istream& in, const std::string& file, const Scene& scene);
 
 /// Solid fraction of the discs inside the wedge below `surface`, inset by `inset` from the
 /// floor, the end wall, the toe and the surface, by point sampling on a grid of `spacing`.

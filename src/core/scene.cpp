@@ -132,8 +132,52 @@ OutputSpec read_output(JsonReader r) {
   o.record_every_deg = r.number_or("record_every_deg", o.record_every_deg, Range::open_closed(0.0, 10.0));
   o.series = r.boolean_or("series", o.series);
   o.final_packing = r.boolean_or("final_packing", o.final_packing);
+  o.pictures = r.boolean_or("pictures", o.pictures);
+  o.vtk = r.boolean_or("vtk", o.vtk);
+  o.contacts_csv = r.boolean_or("contacts_csv", o.contacts_csv);
   r.finish();
   return o;
+}
+
+AnalysisSpec read_analysis(JsonReader r) {
+  AnalysisSpec a;
+  a.enabled = true;
+  a.every_deg = r.number_or("every_deg", a.every_deg, Range::closed(0.0, 90.0));
+  if (auto c = r.find("cells")) {
+    a.cells_along_m = c->number_or("along_m", a.cells_along_m, Range::open_closed(0.0, 10.0));
+    a.cell_length_m = c->number_or("length_m", a.cell_length_m, Range::open_closed(0.0, 10.0));
+    a.cell_depth_m = c->number_or("depth_m", a.cell_depth_m, Range::open_closed(0.0, 1.0));
+    a.rows = static_cast<int>(c->integer_or("rows", a.rows, 1, 200));
+    if (a.cell_length_m > a.cells_along_m) c->fail("length_m must not exceed along_m");
+    c->finish();
+  }
+  a.bin_deg = r.number_or("bin_deg", a.bin_deg, Range::closed(1.0, 45.0));
+  if (const double bins = 180.0 / a.bin_deg; std::abs(bins - std::round(bins)) > 1e-9) {
+    r.at("bin_deg").fail("must divide 180 (got " + std::to_string(a.bin_deg) + ")");
+  }
+  a.internal_friction_deg = r.number_or("internal_friction_deg", a.internal_friction_deg, Range::open_closed(0.0, 60.0));
+  if (auto regions = r.find("regions")) {
+    for (JsonReader g : regions->as_array(0, 1000)) {
+      AnalysisSpec::Region region;
+      region.name = g.string("name");
+      if (region.name.empty() || region.name.find_first_of(",\"\n") != std::string::npos) {
+        g.at("name").fail("must be a non-empty name without commas, quotes or line breaks");
+      }
+      auto range = [&](const std::string& key, double& lo, double& hi) {
+        JsonReader v = g.at(key);
+        auto ends = v.as_array(2, 2);
+        lo = ends[0].as_number(Range::closed(-10.0, 10.0));
+        hi = ends[1].as_number(Range::closed(-10.0, 10.0));
+        if (hi <= lo) v.fail("the end must lie beyond the start (got [" + std::to_string(lo) + ", " + std::to_string(hi) + "])");
+      };
+      range("x_m", region.x0, region.x1);
+      range("y_m", region.y0, region.y1);
+      g.finish();
+      a.regions.push_back(region);
+    }
+  }
+  r.finish();
+  return a;
 }
 
 Reference read_reference(JsonReader r) {
@@ -197,6 +241,10 @@ Scene read_scene(const nlohmann::json& document, const std::string& file) {
   const double surface_length = std::hypot(s.box.length, s.packing.crest_height);
   s.failure = read_failure(root.at("failure"), surface_length);
   if (auto o = root.find("output")) s.output = read_output(*o);
+  if (auto a = root.find("analysis")) s.analysis = read_analysis(*a);
+  if ((s.output.pictures || s.output.vtk || s.output.contacts_csv) && !s.analysis.enabled) {
+    root.at("output").fail("pictures, vtk and contacts_csv need an analysis block (they show the analysed states)");
+  }
   if (auto ref = root.find("reference")) s.reference = read_reference(*ref);
 
   // Engine settings are validated by each engine adapter (engines/engine_factory.h); the

@@ -74,6 +74,30 @@ struct OutputSpec {
   double record_every_deg = 0.02;  ///< series.csv row (and failure check) interval, in box tilt
   bool series = true;
   bool final_packing = false;      ///< write the discs at the end of the run as CSV
+  bool pictures = false;           ///< PNG figures of the analysed states (needs `analysis`)
+  bool vtk = false;                ///< ParaView .vtp files of discs and contacts per analysed state
+  bool contacts_csv = false;       ///< the full contact list per analysed state
+};
+
+/// Micromechanics of the slope (MODEL.md section 4): stress, mobilized friction and fabric
+/// in measurement cells along the surface, at the start of tilting, every `every_deg` of
+/// box tilt, and at failure. Absent from a scene: nothing is measured and nothing costs.
+struct AnalysisSpec {
+  bool enabled = false;
+  double every_deg = 0.0;          ///< 0: only at the start and at failure
+  // The paper's cells (Fig. 6b): the mid-slope 0.60 m, one cell per 0.10 m, 9 mm deep rows.
+  double cells_along_m = 0.60;     ///< centred on the slope's length
+  double cell_length_m = 0.10;
+  double cell_depth_m = 0.009;
+  int rows = 6;
+  double bin_deg = 10.0;           ///< fabric histogram bins
+  double internal_friction_deg = 23.0;  ///< phi of F_S = tan phi / tan phi_mo (rods: 22-24 deg)
+  /// Extra regions of the scene's own choosing (box frame rectangles), stress per state.
+  struct Region {
+    std::string name;
+    double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  ///< m
+  };
+  std::vector<Region> regions;
 };
 
 struct Reference {
@@ -96,6 +120,7 @@ struct Scene {
   TiltSpec tilt;
   FailureSpec failure;
   OutputSpec output;
+  AnalysisSpec analysis;
   Reference reference;
   /// The scene document, owned here so engine adapters can validate their own settings
   /// block (`/engines/NAME`) with the file and JSON path in their messages.

@@ -180,6 +180,16 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
     return m * scene.gravity * scene.box.height;
   }();
 
+  if (hooks.on_frame) {
+    TiltRecord rec;
+    rec.box_angle_deg = schedule.initial();
+    rec.slope_angle_deg = result.initial_slope_deg + rec.box_angle_deg;
+    rec.contacts = engine.touching_contact_count();
+    rec.active_discs = result.particles;
+    rec.steps = engine.steps_taken();
+    hooks.on_frame({TiltFrame::Moment::Start, rec, engine, snap, start, surface});
+  }
+
   // Tilt.
   if (hooks.status) hooks.status("tilting, watching " + std::to_string(result.watched) + " surface discs");
   const double record_dt = scene.output.record_every_deg / schedule.rate();
@@ -229,9 +239,11 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
     stats.push_back(rec.watched_displacement_m);
     if (hooks.on_record) hooks.on_record(rec);
 
+    bool failure_now = false;
     if (!failure_box_angle) {
       if (auto a = first_crossing(angles, stats, scene.failure.threshold_m)) {
         failure_box_angle = *a - result.initial_slope_deg;
+        failure_now = true;
       }
     }
     // Past failure: at least stop_after_deg beyond it and beyond the largest reported
@@ -245,7 +257,13 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
       result.hold_slope_deg = rec.slope_angle_deg;
       result.hold_displacement_m = rec.watched_displacement_m;
     }
-    if (past_failure || hold_over || rec.box_angle_deg >= schedule.maximum()) {
+    const bool last = past_failure || hold_over || rec.box_angle_deg >= schedule.maximum();
+    if (hooks.on_frame) {
+      const auto moment = failure_now ? TiltFrame::Moment::Failure
+                                      : (last ? TiltFrame::Moment::End : TiltFrame::Moment::Tilting);
+      hooks.on_frame({moment, rec, engine, snap, start, surface});
+    }
+    if (last) {
       result.final_box_angle_deg = rec.box_angle_deg;
       break;
     }

@@ -10,8 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/engine.h"
-#include "core/slip_surface.h"
 #include "core/packing.h"
+#include "core/slip_surface.h"
+#include "core/slope_geometry.h"
 #include "core/scene.h"
 
 namespace tiltbox {
@@ -64,9 +65,23 @@ struct TiltResult {
   nlohmann::json to_json() const;
 };
 
+/// The state behind a record, for observers that measure more than the record (analysis).
+struct TiltFrame {
+  enum class Moment { Start, Tilting, Failure, End };
+  Moment moment = Moment::Tilting;  ///< Failure: the first record past the threshold
+  const TiltRecord& record;
+  const Engine& engine;
+  const DiscSnapshot& now;
+  const DiscSnapshot& start;        ///< when tilting began
+  const SurfaceLine& surface;       ///< settled, at the start of tilting
+};
+
 struct TiltHooks {
   std::function<void(const TiltRecord&)> on_record;  ///< every record interval
   std::function<void(const std::string&)> status;    ///< phase changes
+  /// At the start of tilting, every record, the failure record and the last one (which may
+  /// coincide: a frame is passed once, with its most specific moment). Unset: costs nothing.
+  std::function<void(const TiltFrame&)> on_frame;
 };
 
 /// Builds the box walls and the discs of `packing` in `engine`, friction on, gravity at the

@@ -56,12 +56,15 @@ Box2DEngine::Box2DEngine(const ContactModel& model, const Box2DSettings& setting
   world_->SetAllowSleeping(false);
   world_->SetContinuousPhysics(false);
   world_->SetWarmStarting(true);
+  world_->SetContactListener(&ages_);
   b2BodyDef def;
   def.type = b2_staticBody;
   static_body_ = world_->CreateBody(&def);
 }
 
-Box2DEngine::~Box2DEngine() = default;
+Box2DEngine::~Box2DEngine() {
+  world_->SetContactListener(nullptr);  // ages_ goes before world_
+}
 
 double Box2DEngine::fixture_density() const {
   const double L = settings_.length_unit_m;
@@ -425,6 +428,7 @@ void Box2DEngine::contacts(std::vector<Contact>& out) const {
       const DiscRecord& db = discs_[static_cast<std::size_t>(rb.index)];
       if (!(da.fixed && db.fixed)) k.adhesion_force = adhesion_.force(k.branch.norm() - da.radius - db.radius, da.radius, db.radius);
     }
+    k.age_s = static_cast<double>(ages_.age_in_steps(c)) * settings_.time_step_s;
     out.push_back(k);
   }
 }

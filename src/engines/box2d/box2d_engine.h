@@ -19,6 +19,7 @@
 #include <box2d/b2_math.h>
 
 #include "core/engine.h"
+#include "engines/box2d/contact_ages.h"
 #include "engines/box2d/rolling_joints.h"
 
 class b2World;
@@ -119,8 +120,9 @@ class Box2DEngine final : public Engine {
   std::vector<BodyForce> body_forces_;
   AdhesionLaw adhesion_;
   std::vector<int> cell_head_, cell_next_;  ///< adhesion cell search (range > 0 only)
-  std::vector<Vec2> cell_centre_;           ///< its disc centres, kept to spare an allocation per step  ///< empty unless the material has rolling resistance
+  std::vector<Vec2> cell_centre_;           ///< its disc centres, kept to spare an allocation per step
   std::uint64_t steps_ = 0;
+  ContactAges ages_{steps_};  ///< Box2D's listener: when each touching contact began
 };
 
 }  // namespace tiltbox

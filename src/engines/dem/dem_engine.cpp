@@ -234,6 +234,7 @@ void DemEngine::carry_history(std::vector<Pair>& pairs, const std::vector<Pair>&
       p.force = old[k].force;
       p.normal = old[k].normal;
       p.touching = old[k].touching;
+      p.born_step = old[k].born_step;
     }
   }
 }
@@ -326,7 +327,10 @@ void DemEngine::rebuild_neighbour_list() {
   // load a 5 um Box2D overlap with 2 kN at the paper's stiffness.
   for (Pair& p : disc_pairs_) {
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    if (!p.touching && (fresh_[i] || fresh_[j]) && (x_[j] - x_[i]).norm() <= r_[i] + r_[j]) p.touching = true;
+    if (!p.touching && (fresh_[i] || fresh_[j]) && (x_[j] - x_[i]).norm() <= r_[i] + r_[j]) {
+      p.touching = true;
+      p.born_step = steps_;
+    }
   }
   // Disc-wall candidates, sorted by (disc, segment).
   for (std::size_t i = 0; i < n; ++i) {
@@ -348,7 +352,10 @@ void DemEngine::rebuild_neighbour_list() {
     if (!p.touching && fresh_[static_cast<std::size_t>(p.i)]) {
       const Segment& seg = segments_[static_cast<std::size_t>(p.j)];
       const auto i = static_cast<std::size_t>(p.i);
-      if ((closest_point_on_segment(x_[i], seg.a, seg.b) - x_[i]).norm() <= r_[i]) p.touching = true;
+      if ((closest_point_on_segment(x_[i], seg.a, seg.b) - x_[i]).norm() <= r_[i]) {
+        p.touching = true;
+        p.born_step = steps_;
+      }
     }
   }
 
@@ -410,7 +417,10 @@ void DemEngine::compute_disc_pairs() {
     const Vec2 dv = (v_[i] - v_[j]) * dt;
     double du_n = dv.dot(e);
     double du_s = dv.dot(t) + (r_[i] * phi_dot_[i] + r_[j] * phi_dot_[j]) * dt;
-    if (!p.touching) start_of_contact(r_[i] + r_[j] - dist, du_n, du_s);
+    if (!p.touching) {
+      start_of_contact(r_[i] + r_[j] - dist, du_n, du_s);
+      p.born_step = steps_;
+    }
     p.force = dem::apply_contact_law(law, p.spring, du_n, du_s, dt);
     if (rolling && p.spring.en > 0.0) {
       const double r_eff = r_[i] * r_[j] / (r_[i] + r_[j]);
@@ -443,7 +453,10 @@ void DemEngine::compute_wall_pairs() {
     const Vec2 dv = (v_[i] - s.velocity) * dt;
     double du_n = dv.dot(e);
     double du_s = dv.dot(t) + r_[i] * phi_dot_[i] * dt;
-    if (!p.touching) start_of_contact(r_[i] - dist, du_n, du_s);
+    if (!p.touching) {
+      start_of_contact(r_[i] - dist, du_n, du_s);
+      p.born_step = steps_;
+    }
     const dem::ContactLaw law = law_for_wall(s);
     p.force = dem::apply_contact_law(law, p.spring, du_n, du_s, dt);
     if (law.mu_r > 0.0 && p.spring.en > 0.0) dem::apply_rolling_law(law, p.spring, p.force, phi_dot_[i] * dt, r_[i], dt);
@@ -599,6 +612,7 @@ void DemEngine::contacts(std::vector<Contact>& out) const {
     c.sliding = p.force.sliding;
     c.rolling_moment = -p.force.mr;
     c.adhesion_force = p.adhesion;
+    c.age_s = static_cast<double>(steps_ - p.born_step) * dt_;
     out.push_back(c);
   }
   for (const Pair& p : wall_pairs_) {
@@ -613,6 +627,7 @@ void DemEngine::contacts(std::vector<Contact>& out) const {
     c.tangential_force = -p.force.fs;
     c.sliding = p.force.sliding;
     c.rolling_moment = -p.force.mr;
+    c.age_s = static_cast<double>(steps_ - p.born_step) * dt_;
     out.push_back(c);
   }
 }

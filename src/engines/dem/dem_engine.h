@@ -78,6 +78,7 @@ class DemEngine final : public Engine {
     Vec2 normal = Vec2::Zero();  ///< unit, from i to j (or to the wall)
     double adhesion = 0.0;       ///< capillary attraction (disc pairs), also across a small gap
     bool touching = false;
+    std::uint64_t born_step = 0;  ///< step count when this contact began (its age)
   };
   // A clump: its discs' contact forces are summed into one force and torque about the
   // centre of mass, the body is integrated, and its discs are placed from its pose.
