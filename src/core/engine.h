@@ -94,6 +94,10 @@ class Engine {
   /// Returns the id of the body's first disc; the others follow consecutively.
   virtual int add_rigid_body(const RigidBodySpec& body) = 0;
   virtual void remove_disc(int id) = 0;
+  /// Makes a free disc fixed where it stands (it stops and never moves again): the deep
+  /// part of a slope that a test does not need to move. Throws std::invalid_argument for
+  /// a disc of a rigid body.
+  virtual void fix_disc(int id) = 0;
   virtual void remove_segment(int id) = 0;
   /// Off: every contact is frictionless and rolls freely (dense deposition); on: the
   /// model's friction and rolling resistance.

@@ -26,6 +26,7 @@ class WallRecorder final : public Engine {
   int add_segment(const SegmentSpec&) override { return 0; }  // backing segments: see docs
   int add_rigid_body(const RigidBodySpec&) override { return 0; }  // walls have none
   void remove_disc(int) override {}
+  void fix_disc(int) override {}
   void remove_segment(int) override {}
   void set_friction_enabled(bool) override {}
   void set_gravity(const Vec2&) override {}

@@ -91,6 +91,7 @@ TiltSpec read_tilt(JsonReader r) {
   t.settle_time_s = r.number_or("settle_time_s", t.settle_time_s, Range::closed(0.0, 60.0));
   if (r.has("hold_slope_deg")) t.hold_slope_deg = r.number("hold_slope_deg", {0.0, 90.0, true, true});
   t.hold_time_s = r.number_or("hold_time_s", t.hold_time_s, Range::open_closed(0.0, 600.0));
+  if (r.has("freeze_below_depth_m")) t.freeze_below_depth_m = r.number("freeze_below_depth_m", Range::open_closed(0.0, 10.0));
   if (t.max_box_angle_deg <= t.initial_box_angle_deg) {
     r.at("max_box_angle_deg").fail("must exceed initial_box_angle_deg (" + std::to_string(t.initial_box_angle_deg) +
                                    ")");

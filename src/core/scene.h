@@ -56,6 +56,10 @@ struct TiltSpec {
   /// report the displacement (the paper's Fig. 11 adhesion sweep at a fixed 25 deg).
   std::optional<double> hold_slope_deg;
   double hold_time_s = 5.0;
+  /// Discs whose centre lies deeper than this below the settled surface are fixed before
+  /// settling: a shallow slide does not need the deep wedge to move (an economy whose
+  /// error on the failure angle is measured in docs/economy.md). Absent: every disc moves.
+  std::optional<double> freeze_below_depth_m;
 };
 
 struct FailureSpec {

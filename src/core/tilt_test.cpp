@@ -109,6 +109,7 @@ nlohmann::json TiltResult::to_json() const {
           {"particles", particles},
           {"watched_discs", watched},
           {"removed_discs", removed},
+          {"frozen_discs", frozen},
           {"steps", steps},
           {"sim_time_s", sim_time_s},
           {"wall_time_s", wall_time_s},
@@ -140,9 +141,23 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
   build_tilt_model(scene, engine, packing);
   const TiltSchedule schedule(scene.tilt);
 
-  // Settle at the initial angle: the packing was made on another engine or read from a file.
-  if (hooks.status) hooks.status("settling " + std::to_string(packing.size()) + " discs");
   DiscSnapshot snap;
+  std::vector<std::uint8_t> frozen;  // per disc: fixed by the freeze (still part of the slope)
+  if (scene.tilt.freeze_below_depth_m) {
+    engine.snapshot(snap);
+    const SurfaceLine packed = fit_surface(snap, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
+    for (std::size_t i = 0; i < snap.size(); ++i) {
+      if (snap.active[i] && !snap.fixed[i] && packed.depth_below(snap.position[i]) > *scene.tilt.freeze_below_depth_m) {
+        engine.fix_disc(static_cast<int>(i));
+        frozen.resize(snap.size(), 0);
+        frozen[i] = 1;
+        ++result.frozen;
+      }
+    }
+  }
+
+  // Settle at the initial angle: the packing was made on another engine or read from a file.
+  if (hooks.status) hooks.status("settling " + std::to_string(packing.size() - result.frozen) + " free discs");
   const auto settle_steps = static_cast<std::uint64_t>(std::llround(scene.tilt.settle_time_s / dt));
   const auto check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.05 / dt)));
   for (std::uint64_t k = 0; k < settle_steps; ++k) {
@@ -170,8 +185,14 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
   result.contacts_at_start = contact_statistics(engine, snap);
   const DiscSnapshot start = snap;  // the displacement field is measured from here
   {
-    const double phi =
-        measure_solid_fraction(packing_from(snap), scene.box, surface, d_max, scene.smallest_diameter() / 6.0);
+    Packing slope = packing_from(snap);
+    for (std::size_t i = 0; i < frozen.size(); ++i) {
+      if (frozen[i]) {
+        slope.centre.push_back(snap.position[i]);
+        slope.radius.push_back(snap.radius[i]);
+      }
+    }
+    const double phi = measure_solid_fraction(slope, scene.box, surface, d_max, scene.smallest_diameter() / 6.0);
     result.void_ratio_at_start = phi > 0.0 ? (1.0 - phi) / phi : 0.0;
   }
   const double potential_scale = [&] {

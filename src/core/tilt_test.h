@@ -53,6 +53,7 @@ struct TiltResult {
   std::size_t particles = 0;                    ///< dynamic discs at the start of tilting
   std::size_t watched = 0;
   std::size_t removed = 0;                      ///< left over the toe, whole run
+  std::size_t frozen = 0;                       ///< fixed below tilt.freeze_below_depth_m
   std::uint64_t steps = 0;
   double sim_time_s = 0.0;                      ///< settling + tilting
   double wall_time_s = 0.0;

@@ -183,6 +183,31 @@ void Box2DEngine::remove_disc(int id) {
   rec.body = nullptr;
 }
 
+void Box2DEngine::fix_disc(int id) {
+  DiscRecord& rec = discs_.at(static_cast<std::size_t>(id));
+  if (!rec.fixture || rec.fixed) return;
+  if (rec.body->GetFixtureList()->GetNext() != nullptr) {
+    throw std::invalid_argument("Box2DEngine::fix_disc: disc " + std::to_string(id) + " belongs to a rigid body");
+  }
+  // Fixed discs live on the one static body: move the disc's circle there where it stands.
+  b2CircleShape circle;
+  circle.m_radius = static_cast<float>(to_box2d_length(rec.radius));
+  circle.m_p = rec.body->GetPosition();
+  rolling_.forget_fixture(*world_, rec.fixture);
+  std::erase_if(body_forces_, [&](const BodyForce& bf) { return bf.body == rec.body; });
+  world_->DestroyBody(rec.body);
+  b2FixtureDef fd;
+  fd.shape = &circle;
+  fd.friction = disc_fixture_friction();
+  fd.restitution = static_cast<float>(model_.restitution);
+  fd.userData.pointer = disc_tag(id);
+  fd.density = 0.0f;
+  rec.body = static_body_;
+  rec.fixture = static_body_->CreateFixture(&fd);
+  rec.fixed = true;
+  rec.mass = 0.0;
+}
+
 void Box2DEngine::remove_segment(int id) {
   SegmentRecord& rec = segments_.at(static_cast<std::size_t>(id));
   if (!rec.fixture) return;

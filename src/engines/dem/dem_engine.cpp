@@ -173,6 +173,16 @@ void DemEngine::remove_disc(int id) {
   rebuild_pending_ = true;
 }
 
+void DemEngine::fix_disc(int id) {
+  const auto i = static_cast<std::size_t>(id);
+  if (body_of_.at(i) >= 0) throw std::invalid_argument("DemEngine::fix_disc: disc " + std::to_string(id) + " belongs to a rigid body");
+  if (fixed_[i]) return;
+  fixed_[i] = 1;
+  v_[i] = Vec2::Zero();
+  phi_dot_[i] = 0.0;
+  rebuild_pending_ = true;  // pairs between two fixed discs leave the lists
+}
+
 void DemEngine::remove_segment(int id) {
   segments_.at(static_cast<std::size_t>(id)).active = false;
   rebuild_pending_ = true;

@@ -50,6 +50,7 @@ class DemEngine final : public Engine {
   int add_segment(const SegmentSpec& segment) override;
   int add_rigid_body(const RigidBodySpec& body) override;
   void remove_disc(int id) override;
+  void fix_disc(int id) override;
   void remove_segment(int id) override;
   void set_friction_enabled(bool enabled) override;
   void set_gravity(const Vec2& g) override { gravity_ = g; }
