@@ -144,9 +144,6 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
       turnover_csv_->row(previous_name_ + "," + name + "," + exact(lo) + "," + exact(lo + a.fabric.bin_deg) + "," +
                          exact(t.generated[b]) + "," + exact(t.lost[b]));
     }
-    last_turnover_generated_ = t.generated;
-    last_turnover_lost_ = t.lost;
-    last_turnover_between_ = previous_name_ + " to " + name;
   }
   if (scene_.output.contacts_csv) {
     write_contacts_csv(dir_ + "/contacts-" + name + ".csv", contacts);
@@ -218,11 +215,15 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
     draw_theta_histograms(dir_ + "/n-theta.png", scene_.name + ": contacts by contact angle, N(theta)/N_max",
                           "N(theta) / N_max", scene_.analysis.bin_deg, n_theta);
     files_.push_back("analysis/n-theta.png");
-    if (!last_turnover_generated_.empty()) {
+    // Fig. 8 over the whole tilt to failure (or to the end): the turnover of one record
+    // interval holds only a handful of contacts.
+    const std::optional<StateAnalysis>& later = failure_ ? failure_ : end_;
+    if (start_ && later) {
+      const ContactTurnover t = contact_turnover(start_->region_contacts, later->region_contacts, scene_.analysis.bin_deg);
       draw_theta_histograms(dir_ + "/turnover.png",
-                            scene_.name + ": contacts generated and lost, " + last_turnover_between_, "contacts",
-                            scene_.analysis.bin_deg,
-                            {{"generated N_g", last_turnover_generated_}, {"lost N_d", last_turnover_lost_}});
+                            scene_.name + ": contacts generated and lost from the start to " + later->label + " (" +
+                                fixed2(start_->slope_deg) + " to " + fixed2(later->slope_deg) + " deg)",
+                            "contacts", scene_.analysis.bin_deg, {{"generated N_g", t.generated}, {"lost N_d", t.lost}});
       files_.push_back("analysis/turnover.png");
     }
   }

@@ -40,8 +40,6 @@ class AnalysisRecorder {
   std::vector<double> slope_deg_, displacement_m_;  ///< the watched displacement curve
   DiscSnapshot start_discs_, failure_discs_, end_discs_;
   SurfaceLine surface_;
-  std::vector<double> last_turnover_generated_, last_turnover_lost_;
-  std::string last_turnover_between_;
   double wall_time_s_ = 0.0;  ///< spent analysing and writing, reported so its cost is seen
 };
 

@@ -72,6 +72,7 @@ class Canvas {
 };
 
 std::string format(double v, int decimals) {
+  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;  // no "-0"
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
@@ -280,11 +281,13 @@ void draw_theta_histograms(const std::string& path, const std::string& title, co
       }
     }
     cairo_stroke(cr);
-    cairo_rectangle(cr, 700, 90 + 26.0 * static_cast<double>(k), 24, 4);
+    // Legend in a row between the title and the frame, clear of the curves.
+    const double x = 110.0 + 290.0 * static_cast<double>(k);
+    cairo_rectangle(cr, x, 56, 24, 4);
     cairo_fill(cr);
-    c.text(732, 97 + 26.0 * static_cast<double>(k), series[k].label, 16);
+    c.text(x + 32, 63, series[k].label, 16);
   }
-  c.text(110, 40, title, 20);
+  c.text(110, 34, title, 20);
   c.save(path);
 }
 
