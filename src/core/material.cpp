@@ -1,5 +1,7 @@
 #include "core/material.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 
@@ -36,14 +38,22 @@ Material read_material_object(JsonReader& r, const std::string& name) {
 Material read_material(JsonReader value, const std::string& scene_dir) {
   if (value.is_object()) return read_material_object(value, "inline");
   const std::string preset = value.as_string();
-  if (preset.empty() || preset.find('/') != std::string::npos || preset.find("..") != std::string::npos) {
-    value.fail("must be a preset name such as \"rods-paper\" or a material object (got \"" + preset + "\")");
+  // A preset is a file name under materials/: letters, digits, '-', '_', '.', no path,
+  // at most 64 characters (a longer one makes the file system refuse the lookup itself).
+  const bool name_ok = !preset.empty() && preset.size() <= 64 && preset.find("..") == std::string::npos &&
+                       std::all_of(preset.begin(), preset.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+                       });
+  if (!name_ok) {
+    value.fail("must be a preset name such as \"rods-paper\" (letters, digits, '-', '_', at most 64) or a "
+               "material object (got \"" + preset.substr(0, 80) + (preset.size() > 80 ? "..." : "") + "\")");
   }
   namespace fs = std::filesystem;
   const fs::path candidates[] = {fs::path(scene_dir) / "materials" / (preset + ".json"),
                                  fs::path(TILTBOX_MATERIALS_DIR) / (preset + ".json")};
   for (const auto& candidate : candidates) {
-    if (!fs::exists(candidate)) continue;
+    std::error_code missing;
+    if (!fs::exists(candidate, missing)) continue;
     const nlohmann::json doc = JsonReader::parse_file(candidate.string());
     JsonReader root(doc, candidate.string(), "");
     return read_material_object(root, preset);

@@ -74,7 +74,8 @@ PackingSpec read_packing(JsonReader r, const Scene& scene) {
     p.region = PackingSpec::Region::File;
     std::filesystem::path file = region.string("path");
     if (file.is_relative()) file = std::filesystem::path(scene.dir) / file;
-    if (!std::filesystem::exists(file)) region.at("path").fail("no such file: " + file.string());
+    std::error_code error;  // a path the file system refuses (too long, ...) is missing too
+    if (!std::filesystem::is_regular_file(file, error)) region.at("path").fail("no such file: " + file.string());
     p.file = file.string();
     p.crest_height = region.number("crest_height", Range::positive());
   }
