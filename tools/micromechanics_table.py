@@ -27,6 +27,12 @@ def slid_layer_mean(cells, state, slip_depth):
     return sum(vals) / len(vals) if vals else None
 
 
+def stress_ratio_friction(cells, state, slip_depth):
+    vals = [float(c["tau_over_sigma_surface_plane"]) for c in cells
+            if c["state"] == state and (int(c["row"]) == 0 or float(c["depth0_m"]) < slip_depth)]
+    return math.degrees(math.atan(sum(vals) / len(vals))) if vals else None
+
+
 def row_means(cells, state):
     rows = {}
     for c in cells:
@@ -37,9 +43,9 @@ def row_means(cells, state):
 
 def main(dirs):
     print("| run | engine | material | failure angle (deg) | state | phi_mo deformed cells (n) | "
-          "phi_mo slid layer | phi_mo by row, 9 mm each from the surface | sigma1 to surface (band) | "
+          "phi_mo slid layer | atan(tau/sigma) slid layer | phi_mo by row, 9 mm each from the surface | sigma1 to surface (band) | "
           "F_S slid layer (phi 23) | slip surface | max depth (m) | analysis wall (s) | run wall (s) |")
-    print("|" + " --- |" * 14)
+    print("|" + " --- |" * 15)
     for d in dirs:
         r = json.load(open(os.path.join(d, "result.json")))
         cells = list(csv.DictReader(open(os.path.join(d, "analysis", "cells.csv"))))
@@ -56,10 +62,13 @@ def main(dirs):
             fs = s.get("safety_factor_slid_layer")
             if fs is None and slid:
                 fs = math.tan(math.radians(23.0)) / math.tan(math.radians(slid))
+            ratio = s.get("stress_ratio_friction_slid_layer_deg")
+            if ratio is None and state != "start":
+                ratio = stress_ratio_friction(cells, state, slip["max_depth_m"])
             rows = " / ".join(fmt(v) for v in row_means(cells, state))
             print(f"| {os.path.basename(d.rstrip('/'))} | {r['engine']} | {r['material'].get('name', '?')} | "
                   f"{fmt(r['failure_angle_deg'], 2)} | {state} {fmt(s['slope_deg'], 2)} | "
-                  f"{fmt(s['mean_mobilized_friction_deformed_deg'])} ({s['deformed_cells']}) | {fmt(slid)} | {rows} | "
+                  f"{fmt(s['mean_mobilized_friction_deformed_deg'])} ({s['deformed_cells']}) | {fmt(slid)} | {fmt(ratio)} | {rows} | "
                   f"{fmt(s['region_sigma1_to_surface_deg'])} | {fmt(fs, 2)} | {slip['shape']} | "
                   f"{fmt(slip['max_depth_m'], 3)} | {fmt(a.get('wall_time_s'), 2)} | {fmt(r['wall_time_s'], 0)} |")
 

@@ -235,10 +235,21 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
   auto with_slid_layer = [&](const StateAnalysis& a) {
     nlohmann::json j = a.summary_json();
     std::vector<double> angles;
+    double ratio_sum = 0.0;
+    std::size_t ratio_cells = 0;
     for (const CellMeasure& m : a.cells) {
       const bool slid = m.cell.row == 0 || m.cell.depth0 < result.slip_surface.max_depth_m;
       if (slid && m.mobilized_friction_deg) angles.push_back(*m.mobilized_friction_deg);
+      if (slid) {
+        ratio_sum += m.stress_ratio_surface_plane;
+        ++ratio_cells;
+      }
     }
+    // The same layer's friction from the stress tensor, atan(tau / sigma_n) on planes
+    // parallel to the surface: an infinite slope in equilibrium has exactly tan(slope).
+    j["stress_ratio_friction_slid_layer_deg"] =
+        ratio_cells ? nlohmann::json(rad_to_deg(std::atan(ratio_sum / static_cast<double>(ratio_cells))))
+                    : nlohmann::json();
     double sum = 0.0;
     for (double x : angles) sum += x;
     j["slid_layer_depth_m"] = result.slip_surface.max_depth_m;
