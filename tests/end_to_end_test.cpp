@@ -165,7 +165,7 @@ TEST(EndToEnd, AnalysisWritesItsFilesAndLeavesTheRunUnchanged) {
   EXPECT_GE(an["states"].size(), 3u);  // start, failure, end (and every 2 deg)
   // Equilibrium of a slope: on planes parallel to its surface tau / sigma_n = tan(slope), so
   // the stress-based friction of the slid layer sits at the slope angle (A runs: within
-  // 1.7 deg, docs/micromechanics.md); this small wedge's cells are short, hence 3 deg.
+  // 1.8 deg, docs/micromechanics.md); this small wedge's cells are short, hence 3 deg.
   EXPECT_NEAR(an["at_failure"]["stress_ratio_friction_slid_layer_deg"].get<double>(),
               a["failure_angle_deg"].get<double>(), 3.0);
   for (const auto& f : an["files"]) EXPECT_TRUE(std::filesystem::exists(dir.file("an") + "/" + f.get<std::string>())) << f;
