@@ -158,6 +158,24 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
 
   // Settle at the initial angle: the packing was made on another engine or read from a file.
   if (hooks.status) hooks.status("settling " + std::to_string(packing.size() - result.frozen) + " free discs");
+  // The kinetic energy can never honestly exceed the whole wedge falling the box height:
+  // beyond that the integration is unstable, in settling as in tilting.
+  engine.snapshot(snap);
+  const double potential_scale = [&] {
+    double m = 0.0;
+    for (std::size_t i = 0; i < snap.size(); ++i) m += (snap.active[i] && !snap.fixed[i]) ? snap.mass[i] : 0.0;
+    return m * scene.gravity * scene.box.height;
+  }();
+  auto check_energy = [&](const DiscSnapshot& s, const char* phase) {
+    const double e = kinetic_energy(s);
+    if (!std::isfinite(e) || e > potential_scale) {
+      throw SimulationError("kinetic energy " + std::to_string(e) + " J exceeds the potential energy of the whole wedge " +
+                            "falling the box height (" + std::to_string(potential_scale) + " J) at step " +
+                            std::to_string(engine.steps_taken()) + " while " + phase +
+                            ": the run is unstable (time step too large?)");
+    }
+    return e;
+  };
   const auto settle_steps = static_cast<std::uint64_t>(std::llround(scene.tilt.settle_time_s / dt));
   const auto check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.05 / dt)));
   for (std::uint64_t k = 0; k < settle_steps; ++k) {
@@ -165,6 +183,7 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
     if ((k + 1) % check_every == 0 || k + 1 == settle_steps) {
       engine.snapshot(snap);
       result.removed += remove_lost_discs(engine, snap, scene);
+      check_energy(snap, "settling");
     }
   }
   engine.snapshot(snap);
@@ -195,12 +214,6 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
     const double phi = measure_solid_fraction(slope, scene.box, surface, d_max, scene.smallest_diameter() / 6.0);
     result.void_ratio_at_start = phi > 0.0 ? (1.0 - phi) / phi : 0.0;
   }
-  const double potential_scale = [&] {
-    double m = 0.0;
-    for (std::size_t i = 0; i < snap.size(); ++i) m += (snap.active[i] && !snap.fixed[i]) ? snap.mass[i] : 0.0;
-    return m * scene.gravity * scene.box.height;
-  }();
-
   if (hooks.on_frame) {
     TiltRecord rec;
     rec.box_angle_deg = schedule.initial();
@@ -245,17 +258,11 @@ TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& pack
     rec.slope_angle_deg = result.initial_slope_deg + rec.box_angle_deg;
     rec.watched_displacement_m = detector.measure(snap);
     rec.watched_max_displacement_m = detector.last_max();
-    rec.kinetic_energy_j = kinetic_energy(snap);
+    rec.kinetic_energy_j = check_energy(snap, "tilting");
     rec.contacts = engine.touching_contact_count();
     rec.active_discs = count_active(snap);
     rec.removed_discs = result.removed;
     rec.steps = engine.steps_taken();
-    if (!std::isfinite(rec.kinetic_energy_j) || rec.kinetic_energy_j > potential_scale) {
-      throw SimulationError("kinetic energy " + std::to_string(rec.kinetic_energy_j) +
-                            " J exceeds the potential energy of the whole wedge falling the box height (" +
-                            std::to_string(potential_scale) + " J) at step " + std::to_string(rec.steps) +
-                            ": the run is unstable (time step too large?)");
-    }
     angles.push_back(rec.slope_angle_deg);
     stats.push_back(rec.watched_displacement_m);
     if (hooks.on_record) hooks.on_record(rec);
