@@ -196,8 +196,10 @@ TEST(EndToEnd, AnUnstableRunStopsWithADiagnosisAndKeepsWhatItWrote) {
   EXPECT_EQ(r["status"], "unstable");
   const std::string why = r["diagnosis"];
   EXPECT_TRUE(why.find("non-finite") != std::string::npos || why.find("escaped") != std::string::npos ||
-              why.find("kinetic energy") != std::string::npos || why.find("fell through") != std::string::npos)
+              why.find("kinetic energy") != std::string::npos || why.find("fell through") != std::string::npos ||
+              why.find("flew to") != std::string::npos)
       << why;
+  EXPECT_NE(why.find("step"), std::string::npos) << why;  // says when
   EXPECT_NE(why.find("step"), std::string::npos) << why;
   // Left as .partial (the run did not finish); every row has all ten columns.
   std::ifstream series(out + "/series.csv.partial");

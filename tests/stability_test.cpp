@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/errors.h"
 #include "engine_test_support.h"
 
 namespace tiltbox {
@@ -130,6 +131,27 @@ TEST(StressDem, AMillionStepsAtRestDriftLessThanAMicrometre) {
   for (std::size_t i = 0; i < after.size(); ++i) {
     EXPECT_LT((after.position[i] - before.position[i]).norm(), 1e-6) << "disc " << i;
     EXPECT_LT(after.velocity[i].norm(), 1e-5) << "disc " << i;
+  }
+}
+
+// Past the critical step the explicit integration explodes: the engine must say so (the
+// disc and the step), not grind on with discs flung ever further (it once did: its cell
+// grid grew with their bounding box).
+TEST(StressDem, TwiceTheCriticalStepStopsWithADiagnosis) {
+  const double r = 0.004;
+  DemSettings settings;
+  settings.time_step_fraction = 2.0;
+  settings.allow_unstable_time_step = true;
+  DemEngine e(test::soft_rods(r), settings, r);
+  floor_and_walls(e, 0.3);
+  for (int k = 0; k < 6; ++k) e.add_disc({Vec2(-0.02 + 2 * r * k, r), r, false});
+  e.set_gravity(Vec2(0.0, -9.81));
+  try {
+    for (int k = 0; k < 200000; ++k) e.step();
+    FAIL() << "ran 200000 steps at twice the critical step without a diagnosis";
+  } catch (const SimulationError& err) {
+    EXPECT_NE(std::string(err.what()).find("unstable"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("step"), std::string::npos) << err.what();
   }
 }
 

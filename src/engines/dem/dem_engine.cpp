@@ -9,6 +9,7 @@
 #include <omp.h>
 #endif
 
+#include "core/errors.h"
 #include "core/json_reader.h"
 
 namespace tiltbox {
@@ -284,6 +285,25 @@ void DemEngine::rebuild_neighbour_list() {
   wall_pairs_.clear();
   if (r_max > 0.0) {
     const double cell = 2.0 * r_max + list_reach_;
+    // An exploding integration flings discs far away, and a grid over their bounding box
+    // would grow without bound (the run would grind, not fail): stop with a diagnosis.
+    const double grid_cells = ((hi.x() - lo.x()) / cell + 1.0) * ((hi.y() - lo.y()) / cell + 1.0);
+    if (!std::isfinite(grid_cells) || grid_cells > 64.0 * static_cast<double>(n) + 1e6) {
+      std::size_t far = 0;
+      double far_d = -1.0;
+      const Vec2 mid = 0.5 * (lo + hi);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double d = active_[i] ? (x_[i] - mid).norm() : -1.0;
+        if (!std::isfinite(d) || d > far_d) {
+          far = i;
+          far_d = std::isfinite(d) ? d : INFINITY;
+          if (!std::isfinite(d)) break;
+        }
+      }
+      throw SimulationError("dem: disc " + std::to_string(far) + " flew to (" + std::to_string(x_[far].x()) + ", " +
+                            std::to_string(x_[far].y()) + ") m by step " + std::to_string(steps_) +
+                            ": the integration is unstable (time step too large?)");
+    }
     const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 1);
     const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 1);
     cell_head_.assign(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), -1);
