@@ -229,41 +229,9 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
   }
   wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   nlohmann::json out = {{"states", states_}, {"files", files_}, {"wall_time_s", wall_time_s_}};
-  // The slid layer: the rows from the surface down to the run's slip surface (at least the
-  // top row), over the whole band: the paper's "mean mobilized friction within the
-  // deformed area" read off its friction-by-depth profile (Fig. 6b).
   auto with_slid_layer = [&](const StateAnalysis& a) {
     nlohmann::json j = a.summary_json();
-    std::vector<double> angles;
-    double ratio_sum = 0.0;
-    std::size_t ratio_cells = 0;
-    for (const CellMeasure& m : a.cells) {
-      const bool slid = m.cell.row == 0 || m.cell.depth0 < result.slip_surface.max_depth_m;
-      if (slid && m.mobilized_friction_deg) angles.push_back(*m.mobilized_friction_deg);
-      if (slid) {
-        ratio_sum += m.stress_ratio_surface_plane;
-        ++ratio_cells;
-      }
-    }
-    // The same layer's friction from the stress tensor, atan(tau / sigma_n) on planes
-    // parallel to the surface: an infinite slope in equilibrium has exactly tan(slope).
-    j["stress_ratio_friction_slid_layer_deg"] =
-        ratio_cells ? nlohmann::json(rad_to_deg(std::atan(ratio_sum / static_cast<double>(ratio_cells))))
-                    : nlohmann::json();
-    double sum = 0.0;
-    for (double x : angles) sum += x;
-    j["slid_layer_depth_m"] = result.slip_surface.max_depth_m;
-    j["mean_mobilized_friction_slid_layer_deg"] = nullptr;
-    j["safety_factor_slid_layer"] = nullptr;
-    if (!angles.empty()) {
-      const double mean = sum / static_cast<double>(angles.size());
-      j["mean_mobilized_friction_slid_layer_deg"] = mean;
-      // The paper's F_S takes phi_mo "related to the failure depth".
-      if (mean > 0.0) {
-        j["safety_factor_slid_layer"] =
-            std::tan(deg_to_rad(scene_.analysis.internal_friction_deg)) / std::tan(deg_to_rad(mean));
-      }
-    }
+    j.update(slid_layer(a, result.slip_surface.max_depth_m, scene_.analysis.internal_friction_deg).to_json());
     return j;
   };
   if (failure_) out["at_failure"] = with_slid_layer(*failure_);

@@ -43,6 +43,12 @@ struct MobilizedSums {
   }
 };
 
+// F_S = tan(phi) / tan(phi_mo); none when phi_mo is missing or not positive.
+std::optional<double> safety_factor_of(double internal_friction_deg, const std::optional<double>& phi_mo_deg) {
+  if (!phi_mo_deg || *phi_mo_deg <= 0.0) return std::nullopt;
+  return std::tan(deg_to_rad(internal_friction_deg)) / std::tan(deg_to_rad(*phi_mo_deg));
+}
+
 double displacement_of(const DiscSnapshot& now, const DiscSnapshot& start, std::size_t i) {
   return (now.position[i] - start.position[i]).norm();
 }
@@ -172,11 +178,31 @@ StateAnalysis analyse_state(const AnalysisSpec& spec, const AnalysisInputs& in) 
   out.deformed_cells = deformed.size();
   out.mean_mobilized_friction_deg = mean_of(deformed);
   out.top_row_mobilized_friction_deg = mean_of(top_row);
-  if (out.mean_mobilized_friction_deg && *out.mean_mobilized_friction_deg > 0.0) {
-    out.safety_factor = std::tan(deg_to_rad(spec.internal_friction_deg)) /
-                        std::tan(deg_to_rad(*out.mean_mobilized_friction_deg));
-  }
+  out.safety_factor = safety_factor_of(spec.internal_friction_deg, out.mean_mobilized_friction_deg);
   return out;
+}
+
+SlidLayer slid_layer(const StateAnalysis& state, double slip_depth_m, double internal_friction_deg) {
+  SlidLayer layer;
+  layer.depth_m = slip_depth_m;
+  std::vector<double> angles, ratios;
+  for (const CellMeasure& m : state.cells) {
+    if (m.cell.row != 0 && m.cell.depth0 >= slip_depth_m) continue;
+    if (m.mobilized_friction_deg) angles.push_back(*m.mobilized_friction_deg);
+    ratios.push_back(m.stress_ratio_surface_plane);
+  }
+  layer.mean_mobilized_friction_deg = mean_of(angles);
+  layer.safety_factor = safety_factor_of(internal_friction_deg, layer.mean_mobilized_friction_deg);
+  if (const auto ratio = mean_of(ratios)) layer.stress_ratio_friction_deg = rad_to_deg(std::atan(*ratio));
+  return layer;
+}
+
+nlohmann::json SlidLayer::to_json() const {
+  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  return {{"slid_layer_depth_m", depth_m},
+          {"mean_mobilized_friction_slid_layer_deg", opt(mean_mobilized_friction_deg)},
+          {"safety_factor_slid_layer", opt(safety_factor)},
+          {"stress_ratio_friction_slid_layer_deg", opt(stress_ratio_friction_deg)}};
 }
 
 ContactTurnover contact_turnover(const std::vector<KeyedAngle>& before, const std::vector<KeyedAngle>& now,

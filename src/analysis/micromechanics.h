@@ -91,6 +91,20 @@ struct AnalysisInputs {
 
 StateAnalysis analyse_state(const AnalysisSpec& spec, const AnalysisInputs& in);
 
+/// The slid layer of a state: every cell of the band from the surface down to the slip
+/// surface's maximum depth (at least the top row), the paper's "mean mobilized friction
+/// within the deformed area" read off its friction-by-depth profile (Fig. 6b).
+struct SlidLayer {
+  double depth_m = 0.0;
+  std::optional<double> mean_mobilized_friction_deg;  ///< eq. 13, mean of the layer's cells
+  std::optional<double> safety_factor;                ///< F_S of that mean (the paper's)
+  /// atan(tau / sigma_n) on planes parallel to the surface, from the cells' stress: a
+  /// slope in equilibrium has exactly tan(slope) there.
+  std::optional<double> stress_ratio_friction_deg;
+  nlohmann::json to_json() const;
+};
+SlidLayer slid_layer(const StateAnalysis& state, double slip_depth_m, double internal_friction_deg);
+
 /// Contact angle theta of a contact normal (degrees, [-90, 90)).
 double contact_angle_deg(const Vec2& normal, const SlopeAxes& axes);
 /// Direction alpha of a contact normal (degrees, [0, 180)).

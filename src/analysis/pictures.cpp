@@ -119,6 +119,18 @@ struct Axes {
     c.text(0.5 * (left + right), bottom + 52, x_label, 18, 0.5);
     c.text(left - 70, 0.5 * (top + bottom), y_label, 18, 0.5, -kPi / 2.0);
   }
+
+  /// Strokes the line through (x[k], y[k]) in the current colour and width.
+  void polyline(cairo_t* cr, const std::vector<double>& x, const std::vector<double>& y) const {
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      if (k == 0) {
+        cairo_move_to(cr, px(x[k]), py(y[k]));
+      } else {
+        cairo_line_to(cr, px(x[k]), py(y[k]));
+      }
+    }
+    cairo_stroke(cr);
+  }
 };
 
 void colour_bar(Canvas& c, double x, double y, double w, double h, const std::string& lo, const std::string& hi) {
@@ -272,15 +284,9 @@ void draw_theta_histograms(const std::string& path, const std::string& title, co
     const Rgb& col = colours[k % colours.size()];
     cairo_set_source_rgb(cr, col.r, col.g, col.b);
     cairo_set_line_width(cr, 2.5);
-    for (std::size_t b = 0; b < series[k].values.size(); ++b) {
-      const double x = -90.0 + (static_cast<double>(b) + 0.5) * bin_deg;
-      if (b == 0) {
-        cairo_move_to(cr, ax.px(x), ax.py(series[k].values[b]));
-      } else {
-        cairo_line_to(cr, ax.px(x), ax.py(series[k].values[b]));
-      }
-    }
-    cairo_stroke(cr);
+    std::vector<double> centres(series[k].values.size());
+    for (std::size_t b = 0; b < centres.size(); ++b) centres[b] = -90.0 + (static_cast<double>(b) + 0.5) * bin_deg;
+    ax.polyline(cr, centres, series[k].values);
     // Legend in a row between the title and the frame, clear of the curves.
     const double x = 110.0 + 290.0 * static_cast<double>(k);
     cairo_rectangle(cr, x, 56, 24, 4);
@@ -309,14 +315,7 @@ void draw_curve(const std::string& path, const std::string& title, const std::st
   cairo_t* cr = c.cr();
   cairo_set_source_rgb(cr, 0.1, 0.3, 0.7);
   cairo_set_line_width(cr, 2.0);
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    if (k == 0) {
-      cairo_move_to(cr, ax.px(x[k]), ax.py(y[k]));
-    } else {
-      cairo_line_to(cr, ax.px(x[k]), ax.py(y[k]));
-    }
-  }
-  cairo_stroke(cr);
+  ax.polyline(cr, x, y);
   if (y_line) {
     cairo_set_source_rgb(cr, 0.5, 0.5, 0.5);
     const double dash = 6.0;

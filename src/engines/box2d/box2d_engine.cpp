@@ -91,30 +91,33 @@ int Box2DEngine::add_disc(const DiscSpec& disc) {
   rec.fixed = disc.fixed;
   rec.mass = disc.fixed ? 0.0 : model_.density * kPi * disc.radius * disc.radius * model_.rod_length;
 
-  b2CircleShape circle;
-  circle.m_radius = static_cast<float>(to_box2d_length(disc.radius));
-  b2FixtureDef fd;
-  fd.shape = &circle;
-  fd.friction = disc_fixture_friction();
-  fd.restitution = static_cast<float>(model_.restitution);
-  fd.userData.pointer = disc_tag(id);
   const b2Vec2 p(static_cast<float>(to_box2d_length(disc.position.x())),
                  static_cast<float>(to_box2d_length(disc.position.y())));
   if (disc.fixed) {
-    circle.m_p = p;
-    fd.density = 0.0f;
     rec.body = static_body_;
-    rec.fixture = static_body_->CreateFixture(&fd);
+    rec.fixture = create_disc_fixture(static_body_, id, disc.radius, p, false);
   } else {
     b2BodyDef bd;
     bd.type = b2_dynamicBody;
     bd.position = p;
     rec.body = world_->CreateBody(&bd);
-    fd.density = static_cast<float>(fixture_density());
-    rec.fixture = rec.body->CreateFixture(&fd);
+    rec.fixture = create_disc_fixture(rec.body, id, disc.radius, b2Vec2(0.0f, 0.0f), true);
   }
   discs_.push_back(rec);
   return id;
+}
+
+b2Fixture* Box2DEngine::create_disc_fixture(b2Body* body, int id, double radius, const b2Vec2& local, bool dynamic) {
+  b2CircleShape circle;
+  circle.m_radius = static_cast<float>(to_box2d_length(radius));
+  circle.m_p = local;
+  b2FixtureDef fd;
+  fd.shape = &circle;
+  fd.friction = disc_fixture_friction();
+  fd.restitution = static_cast<float>(model_.restitution);
+  fd.density = dynamic ? static_cast<float>(fixture_density()) : 0.0f;
+  fd.userData.pointer = disc_tag(id);
+  return body->CreateFixture(&fd);
 }
 
 int Box2DEngine::add_rigid_body(const RigidBodySpec& spec) {
@@ -130,20 +133,12 @@ int Box2DEngine::add_rigid_body(const RigidBodySpec& spec) {
   for (const auto& d : spec.discs) {
     if (!(d.radius > 0.0)) throw std::invalid_argument("Box2DEngine::add_rigid_body: radius must be > 0");
     const int id = static_cast<int>(discs_.size());
-    b2CircleShape circle;
-    circle.m_radius = static_cast<float>(to_box2d_length(d.radius));
-    circle.m_p.Set(static_cast<float>(to_box2d_length(d.position.x() - origin.x())),
-                   static_cast<float>(to_box2d_length(d.position.y() - origin.y())));
-    b2FixtureDef fd;
-    fd.shape = &circle;
-    fd.friction = disc_fixture_friction();
-    fd.restitution = static_cast<float>(model_.restitution);
-    fd.density = static_cast<float>(fixture_density());
-    fd.userData.pointer = disc_tag(id);
+    const b2Vec2 local(static_cast<float>(to_box2d_length(d.position.x() - origin.x())),
+                       static_cast<float>(to_box2d_length(d.position.y() - origin.y())));
     DiscRecord rec;
     rec.body = body;
-    rec.fixture = body->CreateFixture(&fd);
-    rec.local = circle.m_p;
+    rec.fixture = create_disc_fixture(body, id, d.radius, local, true);
+    rec.local = local;
     rec.radius = d.radius;
     rec.mass = model_.density * kPi * d.radius * d.radius * model_.rod_length;
     discs_.push_back(rec);
@@ -190,20 +185,12 @@ void Box2DEngine::fix_disc(int id) {
     throw std::invalid_argument("Box2DEngine::fix_disc: disc " + std::to_string(id) + " belongs to a rigid body");
   }
   // Fixed discs live on the one static body: move the disc's circle there where it stands.
-  b2CircleShape circle;
-  circle.m_radius = static_cast<float>(to_box2d_length(rec.radius));
-  circle.m_p = rec.body->GetPosition();
+  const b2Vec2 where = rec.body->GetPosition();
   rolling_.forget_fixture(*world_, rec.fixture);
   std::erase_if(body_forces_, [&](const BodyForce& bf) { return bf.body == rec.body; });
   world_->DestroyBody(rec.body);
-  b2FixtureDef fd;
-  fd.shape = &circle;
-  fd.friction = disc_fixture_friction();
-  fd.restitution = static_cast<float>(model_.restitution);
-  fd.userData.pointer = disc_tag(id);
-  fd.density = 0.0f;
   rec.body = static_body_;
-  rec.fixture = static_body_->CreateFixture(&fd);
+  rec.fixture = create_disc_fixture(static_body_, id, rec.radius, where, false);
   rec.fixed = true;
   rec.mass = 0.0;
 }

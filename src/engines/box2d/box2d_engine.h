@@ -102,6 +102,9 @@ class Box2DEngine final : public Engine {
     b2Vec2 force;  ///< Box2D units
   };
   Vec2 centre_of(const DiscRecord& d) const;  ///< metres, box frame
+  /// Disc `id`'s circle on `body`, centred at `local` in the body's frame (Box2D units);
+  /// `dynamic` gives it the rods' density, else none (a fixed disc on static_body_).
+  b2Fixture* create_disc_fixture(b2Body* body, int id, double radius, const b2Vec2& local, bool dynamic);
   float disc_fixture_friction() const;
   float segment_fixture_friction(double segment_friction) const;
   void refresh_contact_friction();

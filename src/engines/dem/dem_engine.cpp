@@ -289,15 +289,20 @@ void DemEngine::rebuild_neighbour_list() {
     // would grow without bound (the run would grind, not fail): stop with a diagnosis.
     const double grid_cells = ((hi.x() - lo.x()) / cell + 1.0) * ((hi.y() - lo.y()) / cell + 1.0);
     if (!std::isfinite(grid_cells) || grid_cells > 64.0 * static_cast<double>(n) + 1e6) {
+      // Name the first disc with a non-finite position, else the one farthest out.
       std::size_t far = 0;
       double far_d = -1.0;
       const Vec2 mid = 0.5 * (lo + hi);
       for (std::size_t i = 0; i < n; ++i) {
-        const double d = active_[i] ? (x_[i] - mid).norm() : -1.0;
-        if (!std::isfinite(d) || d > far_d) {
+        if (!active_[i]) continue;
+        const double d = (x_[i] - mid).norm();
+        if (!std::isfinite(d)) {
           far = i;
-          far_d = std::isfinite(d) ? d : INFINITY;
-          if (!std::isfinite(d)) break;
+          break;
+        }
+        if (d > far_d) {
+          far = i;
+          far_d = d;
         }
       }
       throw SimulationError("dem: disc " + std::to_string(far) + " flew to (" + std::to_string(x_[far].x()) + ", " +
