@@ -11,6 +11,7 @@ add_library(tiltbox_core STATIC
   core/slip_surface.cpp
   core/tilt_protocol.cpp
   core/failure_detector.cpp
+  core/tilt_checkpoint.cpp
   core/tilt_test.cpp
   core/outputs.cpp
   core/lammps_export.cpp

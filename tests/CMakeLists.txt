@@ -18,6 +18,7 @@ add_executable(tiltbox_tests
   fuzz_regression_test.cpp
   freeze_test.cpp
   stability_test.cpp
+  checkpoint_test.cpp
 )
 target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines tiltbox_analysis GTest::gtest_main)
 target_compile_options(tiltbox_tests PRIVATE ${TILTBOX_WARNINGS})

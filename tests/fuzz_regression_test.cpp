@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/packing.h"
 #include "core/scene.h"
+#include "core/tilt_checkpoint.h"
 
 namespace tiltbox {
 namespace {
@@ -54,6 +55,19 @@ TEST(FuzzRegressions, PackingInputsReadOrAreRefused) {
     try {
       const Packing p = read_packing_stream(in, f.string(), scene);
       for (std::size_t i = 0; i < p.size(); ++i) EXPECT_GT(p.radius[i], 0.0) << f;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(f.string() + ": ", 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(FuzzRegressions, CheckpointInputsDecodeOrAreRefused) {
+  const auto files = inputs("checkpoint");
+  ASSERT_GE(files.size(), 5u);
+  for (const auto& f : files) {
+    try {
+      decode_checkpoint(slurp(f), f.string());
+      ADD_FAILURE() << f << " is not a whole checkpoint but decoded";
     } catch (const InputError& e) {
       EXPECT_EQ(std::string(e.what()).rfind(f.string() + ": ", 0), 0u) << e.what();
     }

@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <memory>
 
 #include "analysis/analysis_recorder.h"
@@ -16,6 +18,7 @@
 #include "core/lammps_export.h"
 #include "core/outputs.h"
 #include "core/packing_cache.h"
+#include "core/tilt_checkpoint.h"
 #include "core/tilt_test.h"
 #include "engines/engine_factory.h"
 
@@ -30,6 +33,8 @@ struct RunArgs {
   bool no_cache = false;
   bool quiet = false;
   std::vector<std::string> overrides;
+  double checkpoint_every_deg = 0.0;  ///< run: 0 = no checkpoints
+  bool resume = false;                ///< run: continue from OUT/checkpoint.bin if present
 };
 
 std::vector<SceneOverride> parse_overrides(const std::vector<std::string>& texts) {
@@ -156,12 +161,43 @@ int run(const RunArgs& args) {
                              {"max_box_angle_deg", scene.tilt.max_box_angle_deg},
                              {"settle_time_s", scene.tilt.settle_time_s}}}};
 
+  // Checkpoints: OUT/checkpoint.bin, tied to this exact run (scene after overrides,
+  // engine and its settings, interval); removed once the run has completed.
+  CheckpointPlan plan;
+  const std::string checkpoint_file = out_dir + "/checkpoint.bin";
+  if (args.checkpoint_every_deg > 0.0 || args.resume) {
+    if (scene.analysis.enabled) {
+      throw InputError(scene.file, "/analysis",
+                       "--checkpoint-every and --resume do not work with an analysis block yet (the analysis "
+                       "recorder's state is not checkpointed); run without either, or without the block");
+    }
+    if (args.resume && args.checkpoint_every_deg <= 0.0) {
+      throw InputError(scene.file, "", "--resume needs the --checkpoint-every of the run it continues");
+    }
+    plan.every_deg = args.checkpoint_every_deg;
+    plan.file = checkpoint_file;
+    plan.identity = document.dump() + "\nengine " + engine->name() + " " + engine->settings().dump() +
+                    "\ncheckpoint every " + exact(plan.every_deg) + " deg";
+  }
+  std::size_t resumed_rows = 0;
+  if (args.resume && std::filesystem::exists(checkpoint_file)) {
+    std::ifstream in(checkpoint_file, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    plan.resume = CheckpointPlan::Source{bytes.str(), checkpoint_file};
+    resumed_rows = decode_checkpoint(plan.resume->bytes, checkpoint_file).state.angles.size();
+  }
+  const std::string series_header =
+      "time_s,box_angle_deg,slope_angle_deg,watched_displacement_m,watched_max_displacement_m,kinetic_energy_j,"
+      "contacts,active_discs,removed_discs,steps";
   std::unique_ptr<CsvWriter> series;
   if (scene.output.series) {
-    series = std::make_unique<CsvWriter>(
-        out_dir + "/series.csv",
-        "time_s,box_angle_deg,slope_angle_deg,watched_displacement_m,watched_max_displacement_m,kinetic_energy_j,"
-        "contacts,active_discs,removed_discs,steps");
+    try {
+      series = plan.resume ? std::make_unique<CsvWriter>(out_dir + "/series.csv", series_header, resumed_rows)
+                           : std::make_unique<CsvWriter>(out_dir + "/series.csv", series_header);
+    } catch (const std::runtime_error& e) {
+      throw InputError(checkpoint_file, "", e.what());
+    }
   }
   TiltHooks hooks;
   hooks.status = [&](const std::string& s) { progress.status(s); };
@@ -183,7 +219,9 @@ int run(const RunArgs& args) {
 
   DiscSnapshot final_state;
   try {
-    const TiltResult tilt = run_tilt_test(scene, *engine, packing, hooks, &final_state);
+    const EngineMaker make = [&] { return make_engine(args.engine, scene); };
+    const TiltResult tilt = plan.file.empty() ? run_tilt_test(scene, *engine, packing, hooks, &final_state)
+                                              : run_tilt_test(scene, make, packing, hooks, plan, &final_state);
     progress.finish();
     if (series) series->close();
     result.update(tilt.to_json());
@@ -200,6 +238,7 @@ int run(const RunArgs& args) {
       write_file_atomically(out_dir + "/final_packing.csv", rows);
     }
     write_json_atomically(out_dir + "/result.json", result);
+    if (!plan.file.empty()) std::filesystem::remove(checkpoint_file);  // the result supersedes it
 
     std::string line = scene.name + " (" + engine->name() + "): failure angle " + format_angle(tilt.failure_angle_deg);
     if (scene.reference.experiment_deg) {
@@ -251,6 +290,12 @@ int main(int argc, char** argv) {
   RunArgs run_args;
   auto* run_cmd = app.add_subcommand("run", "run one tilting-box test and report its failure angle");
   scene_options(run_cmd, run_args);
+  run_cmd->add_option("--checkpoint-every", run_args.checkpoint_every_deg,
+                      "write OUT/checkpoint.bin every DEG of box tilt (whole records); removed when the run completes")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_flag("--resume", run_args.resume,
+                    "continue from OUT/checkpoint.bin if it exists (same scene, --set, engine and "
+                    "--checkpoint-every), else start afresh");
 
   RunArgs bench_args;
   long long bench_steps = 1000;

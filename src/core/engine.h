@@ -14,6 +14,9 @@
 
 namespace tiltbox {
 
+class BinaryWriter;
+class BinaryReader;
+
 /// A disc (one rod seen end on). Fixed discs make rough walls; they never move.
 struct DiscSpec {
   Vec2 position = Vec2::Zero();
@@ -123,6 +126,17 @@ class Engine {
   virtual void snapshot(DiscSnapshot& out) const = 0;
   virtual void contacts(std::vector<Contact>& out) const = 0;
   virtual std::size_t touching_contact_count() const = 0;
+
+  // --- checkpoints
+  /// Writes the dynamic state: disc and body poses and velocities, contact histories and
+  /// ages, the step count. The model itself (discs, walls, removals, fixes, gravity,
+  /// adhesion, body forces) is not in it: the caller rebuilds that by the same calls.
+  virtual void save_state(BinaryWriter& out) const = 0;
+  /// Restores what save_state wrote onto an engine freshly built by the same calls. A
+  /// run continues from it the same way whichever process built the engine: the
+  /// checkpointing run itself continues on such a rebuilt engine (tilt_test.h).
+  /// Throws InputError (through the reader) when the state does not fit the model.
+  virtual void load_state(BinaryReader& in) = 0;
 };
 
 }  // namespace tiltbox

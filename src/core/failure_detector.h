@@ -24,6 +24,9 @@ class FailureDetector {
   double measure(const DiscSnapshot& now);
   double last_max() const { return last_max_; }
   const std::vector<int>& watched() const { return watched_; }
+  /// The latest displacement per watched disc, and its restoration from a checkpoint.
+  const std::vector<double>& displacements() const { return displacement_; }
+  void restore_displacements(const std::vector<double>& d) { displacement_ = d; }
 
  private:
   FailureSpec spec_;

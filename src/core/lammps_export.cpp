@@ -39,6 +39,8 @@ class WallRecorder final : public Engine {
   void snapshot(DiscSnapshot&) const override {}
   void contacts(std::vector<Contact>&) const override {}
   std::size_t touching_contact_count() const override { return 0; }
+  void save_state(BinaryWriter&) const override {}
+  void load_state(BinaryReader&) override {}
 };
 
 }  // namespace

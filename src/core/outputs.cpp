@@ -40,6 +40,28 @@ CsvWriter::CsvWriter(const std::string& path, const std::string& header) : path_
   out_ << header << '\n' << std::flush;
 }
 
+CsvWriter::CsvWriter(const std::string& path, const std::string& header, std::size_t keep_rows) : path_(path) {
+  const std::string partial = path_ + ".partial";
+  std::ifstream in(partial);
+  if (!in) throw std::runtime_error("cannot resume " + partial + ": it is missing");
+  std::string line, kept;
+  if (!std::getline(in, line) || line != header) throw std::runtime_error("cannot resume " + partial + ": another header");
+  kept = line + '\n';
+  std::size_t rows = 0;
+  while (rows < keep_rows && std::getline(in, line) && !in.eof()) {  // a row cut by the kill has no newline
+    kept += line + '\n';
+    ++rows;
+  }
+  if (rows < keep_rows) {
+    throw std::runtime_error("cannot resume " + partial + ": it has " + std::to_string(rows) +
+                             " complete rows, the checkpoint " + std::to_string(keep_rows));
+  }
+  in.close();
+  write_file_atomically(partial, kept);
+  out_.open(partial, std::ios::app);
+  if (!out_) throw std::runtime_error("cannot write " + partial);
+}
+
 CsvWriter::~CsvWriter() {
   if (!closed_) out_.close();  // left as NAME.partial: the run did not finish
 }

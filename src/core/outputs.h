@@ -21,6 +21,10 @@ std::string exact(double x);
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::string& header);
+  /// Continues NAME.partial of a run resumed from a checkpoint: keeps its header (which
+  /// must be `header`) and its first `keep_rows` rows, drops any written after the
+  /// checkpoint, and appends from there. Throws std::runtime_error if it holds fewer.
+  CsvWriter(const std::string& path, const std::string& header, std::size_t keep_rows);
   ~CsvWriter();
   void row(const std::string& line);
   void close();

@@ -54,6 +54,8 @@ struct TiltResult {
   std::size_t watched = 0;
   std::size_t removed = 0;                      ///< left over the toe, whole run
   std::size_t frozen = 0;                       ///< fixed below tilt.freeze_below_depth_m
+  std::uint64_t checkpoints_written = 0;        ///< over the whole run, all processes
+  std::optional<std::size_t> resumed_at_record; ///< set when this process resumed a checkpoint
   std::uint64_t steps = 0;
   double sim_time_s = 0.0;                      ///< settling + tilting
   double wall_time_s = 0.0;
@@ -85,6 +87,23 @@ struct TiltHooks {
   std::function<void(const TiltFrame&)> on_frame;
 };
 
+/// Checkpoints of a tilt test. Every `every_deg` of box tilt (rounded to whole records)
+/// the test's whole state goes to `file`, atomically, and the run continues on an engine
+/// rebuilt from those bytes, exactly as a run resumed from the file continues: a run killed
+/// at any moment and resumed ends bitwise the same as one never interrupted.
+struct CheckpointPlan {
+  double every_deg = 0.0;  ///< 0: no checkpoints
+  std::string file;
+  /// What the run is (scene after overrides, engine, settings): a checkpoint of another
+  /// run is refused.
+  std::string identity;
+  struct Source {
+    std::string bytes;
+    std::string source;  ///< its file name, for messages
+  };
+  std::optional<Source> resume;  ///< a checkpoint to continue from
+};
+
 /// Builds the box walls and the discs of `packing` in `engine`, friction on, gravity at the
 /// initial box angle: the model a tilt test starts from.
 void build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing);
@@ -93,5 +112,10 @@ void build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing
 /// unstable; records already passed to on_record stay valid.
 TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& packing, const TiltHooks& hooks,
                          DiscSnapshot* final_state = nullptr);
+
+/// The same with checkpoints (and resumption): engines come from `make_engine`, a fresh one
+/// for each checkpoint. Throws InputError for a checkpoint of another run or a corrupt one.
+TiltResult run_tilt_test(const Scene& scene, const EngineMaker& make_engine, const Packing& packing,
+                         const TiltHooks& hooks, const CheckpointPlan& plan, DiscSnapshot* final_state = nullptr);
 
 }  // namespace tiltbox

@@ -2,9 +2,14 @@
 
 #include <box2d/box2d.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
 #include <stdexcept>
 
+#include "core/binary_io.h"
 #include "core/json_reader.h"
 
 namespace tiltbox {
@@ -21,6 +26,27 @@ BodyRef decode(const b2Fixture* f) {
   const std::uintptr_t tag = const_cast<b2Fixture*>(f)->GetUserData().pointer;
   if (tag >= kSegmentTag) return {BodyRef::Kind::Segment, static_cast<int>(tag - kSegmentTag)};
   return {BodyRef::Kind::Disc, static_cast<int>(tag) - 1};
+}
+
+// b2World keeps the inverse of the previous step in a private member and scales the
+// warm-starting impulses by dt / dt_previous. A world rebuilt from a checkpoint has no
+// previous step, so it would start cold; this reaches the member through the one route
+// C++ leaves to private members (an explicit instantiation may name them). If Box2D
+// renames it, this stops compiling rather than misbehaving.
+struct WorldInvDt0 {
+  using type = float b2World::*;
+  friend type member(WorldInvDt0);
+};
+template <typename Tag, typename Tag::type M>
+struct PrivateMember {
+  friend typename Tag::type member(Tag) { return M; }
+};
+template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
+
+// Fixture tags of a contact, ordered, as the checkpoint keys them.
+std::pair<std::uintptr_t, std::uintptr_t> tags_of(b2Contact* c) {
+  const std::uintptr_t a = c->GetFixtureA()->GetUserData().pointer, b = c->GetFixtureB()->GetUserData().pointer;
+  return a < b ? std::pair{a, b} : std::pair{b, a};
 }
 
 }  // namespace
@@ -345,7 +371,133 @@ void Box2DEngine::step() {
   }
   world_->Step(static_cast<float>(settings_.time_step_s), settings_.velocity_iterations,
                settings_.position_iterations);
+  ages_.forget_restored();  // restored ages of contacts that did not begin again are stale
   ++steps_;
+}
+
+// The state is Box2D's own floats, body by body in disc-id order (a rigid body once, at
+// its first disc), then the kinematic walls, the contact ages and each touching contact's
+// accumulated impulses, so a rebuilt world warm-starts as the saved one would have. What
+// a rebuilt world cannot reproduce is its broad phase's pair order (the order of the
+// contact solve) and the rolling joints' impulses (they are re-created at the next step):
+// the checkpointing run continues on such a rebuilt world too, so a resumed run and an
+// uninterrupted one stay bitwise the same.
+void Box2DEngine::save_state(BinaryWriter& out) const {
+  out.put(steps_);
+  out.put(static_cast<std::uint64_t>(discs_.size()));
+  const b2Body* previous = nullptr;
+  for (const DiscRecord& d : discs_) {
+    const bool moving = d.fixture && !d.fixed;
+    out.put(static_cast<std::uint8_t>(moving));
+    if (!moving || d.body == previous) continue;  // the discs of a rigid body follow its first
+    previous = d.body;
+    out.put(d.body->GetPosition());
+    out.put(d.body->GetAngle());
+    out.put(d.body->GetLinearVelocity());
+    out.put(d.body->GetAngularVelocity());
+  }
+  out.put(static_cast<std::uint64_t>(segments_.size()));
+  for (const SegmentRecord& s : segments_) {
+    out.put(static_cast<std::uint8_t>(s.kinematic != nullptr));
+    if (!s.kinematic) continue;
+    out.put(s.kinematic->GetPosition());
+    out.put(s.kinematic->GetLinearVelocity());
+  }
+  const auto ages = ages_.by_tags();
+  out.put(static_cast<std::uint64_t>(ages.size()));
+  for (const auto& [a, b, born] : ages) {
+    out.put(a);
+    out.put(b);
+    out.put(born);
+  }
+  std::vector<std::pair<std::pair<std::uintptr_t, std::uintptr_t>, b2Contact*>> touching;
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+    if (c->IsTouching()) touching.emplace_back(tags_of(c), c);
+  }
+  std::sort(touching.begin(), touching.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  out.put(static_cast<std::uint64_t>(touching.size()));
+  for (const auto& [tags, c] : touching) {
+    out.put(tags.first);
+    out.put(tags.second);
+    const b2Manifold* m = c->GetManifold();
+    out.put(static_cast<std::int32_t>(m->pointCount));
+    for (int k = 0; k < m->pointCount; ++k) {
+      out.put(m->points[k].id.key);
+      out.put(m->points[k].normalImpulse);
+      out.put(m->points[k].tangentImpulse);
+    }
+  }
+}
+
+void Box2DEngine::load_state(BinaryReader& in) {
+  steps_ = in.get<std::uint64_t>();
+  if (in.get<std::uint64_t>() != discs_.size()) in.fail("a different number of discs");
+  const b2Body* previous = nullptr;
+  for (DiscRecord& d : discs_) {
+    const bool moving = d.fixture && !d.fixed;
+    if (in.get<std::uint8_t>() != static_cast<std::uint8_t>(moving)) in.fail("a disc removed or fixed differently");
+    if (!moving || d.body == previous) continue;
+    previous = d.body;
+    const auto position = in.get<b2Vec2>();
+    const auto angle = in.get<float>();
+    d.body->SetTransform(position, angle);
+    d.body->SetLinearVelocity(in.get<b2Vec2>());
+    d.body->SetAngularVelocity(in.get<float>());
+  }
+  if (in.get<std::uint64_t>() != segments_.size()) in.fail("a different number of wall segments");
+  for (SegmentRecord& s : segments_) {
+    const bool kinematic = in.get<std::uint8_t>() != 0;
+    if (kinematic != (s.kinematic != nullptr)) in.fail("a wall moving differently");
+    if (!kinematic) continue;
+    const auto position = in.get<b2Vec2>();
+    s.kinematic->SetTransform(position, 0.0f);
+    s.kinematic->SetLinearVelocity(in.get<b2Vec2>());
+  }
+  const auto n = in.get<std::uint64_t>();
+  std::map<ContactAges::TagPair, std::uint64_t> born;
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const auto a = in.get<std::uintptr_t>();
+    const auto b = in.get<std::uintptr_t>();
+    born[{a, b}] = in.get<std::uint64_t>();
+  }
+  ages_.restore(std::move(born));
+
+  struct Impulses {
+    std::int32_t count = 0;
+    std::uint32_t key[b2_maxManifoldPoints] = {};
+    float normal[b2_maxManifoldPoints] = {}, tangent[b2_maxManifoldPoints] = {};
+  };
+  std::map<std::pair<std::uintptr_t, std::uintptr_t>, Impulses> impulses;
+  const auto n_touching = in.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n_touching; ++k) {
+    const auto a = in.get<std::uintptr_t>();
+    const auto b = in.get<std::uintptr_t>();
+    Impulses& imp = impulses[{a, b}];
+    imp.count = in.get<std::int32_t>();
+    if (imp.count < 0 || imp.count > b2_maxManifoldPoints) in.fail("a contact with an impossible point count");
+    for (int p = 0; p < imp.count; ++p) {
+      imp.key[p] = in.get<std::uint32_t>();
+      imp.normal[p] = in.get<float>();
+      imp.tangent[p] = in.get<float>();
+    }
+  }
+  // A step of zero length finds the contacts and their manifolds without moving anything;
+  // then the saved impulses go onto the matching manifold points, and the previous step's
+  // 1/dt makes the next step warm-start from them.
+  world_->Step(0.0f, settings_.velocity_iterations, settings_.position_iterations);
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+    const auto it = impulses.find(tags_of(c));
+    if (it == impulses.end()) continue;
+    b2Manifold* m = c->GetManifold();
+    for (int p = 0; p < m->pointCount; ++p) {
+      for (int q = 0; q < it->second.count; ++q) {
+        if (m->points[p].id.key != it->second.key[q]) continue;
+        m->points[p].normalImpulse = it->second.normal[q];
+        m->points[p].tangentImpulse = it->second.tangent[q];
+      }
+    }
+  }
+  (*world_).*member(WorldInvDt0{}) = static_cast<float>(1.0 / settings_.time_step_s);
 }
 
 void Box2DEngine::snapshot(DiscSnapshot& out) const {

@@ -74,6 +74,8 @@ class Box2DEngine final : public Engine {
   void snapshot(DiscSnapshot& out) const override;
   void contacts(std::vector<Contact>& out) const override;
   std::size_t touching_contact_count() const override;
+  void save_state(BinaryWriter& out) const override;
+  void load_state(BinaryReader& in) override;
 
   /// Unit conversion at the boundary, public so tests can prove the round trip.
   double to_box2d_length(double metres) const { return metres / settings_.length_unit_m; }

@@ -9,6 +9,7 @@
 #include <omp.h>
 #endif
 
+#include "core/binary_io.h"
 #include "core/errors.h"
 #include "core/json_reader.h"
 
@@ -672,6 +673,122 @@ std::size_t DemEngine::touching_contact_count() const {
   for (const Pair& p : disc_pairs_) n += p.touching ? 1 : 0;
   for (const Pair& p : wall_pairs_) n += p.touching ? 1 : 0;
   return n;
+}
+
+}  // namespace tiltbox
+
+namespace tiltbox {
+namespace {
+
+void put_pairs(BinaryWriter& out, const auto& pairs) {
+  out.put(static_cast<std::uint64_t>(pairs.size()));
+  for (const auto& p : pairs) {
+    out.put(p.i);
+    out.put(p.j);
+    out.put(p.spring);
+    out.put(p.force.fn);  // field by field: the struct's padding is not state
+    out.put(p.force.fs);
+    out.put(p.force.mr);
+    out.put(static_cast<std::uint8_t>(p.force.sliding));
+    out.put(static_cast<std::uint8_t>(p.force.rolling));
+    out.put(p.normal);
+    out.put(p.adhesion);
+    out.put(static_cast<std::uint8_t>(p.touching));
+    out.put(p.born_step);
+  }
+}
+
+template <class Pair>
+std::vector<Pair> get_pairs(BinaryReader& in, std::size_t n_discs, std::size_t n_j) {
+  const auto n = in.get<std::uint64_t>();
+  std::vector<Pair> pairs;
+  for (std::uint64_t k = 0; k < n; ++k) {
+    Pair p;
+    p.i = in.get<int>();
+    p.j = in.get<int>();
+    if (p.i < 0 || p.j < 0 || static_cast<std::size_t>(p.i) >= n_discs || static_cast<std::size_t>(p.j) >= n_j) {
+      in.fail("a contact between discs or walls the model does not have");
+    }
+    p.spring = in.get<dem::SpringState>();
+    p.force.fn = in.get<double>();
+    p.force.fs = in.get<double>();
+    p.force.mr = in.get<double>();
+    p.force.sliding = in.get<std::uint8_t>() != 0;
+    p.force.rolling = in.get<std::uint8_t>() != 0;
+    p.normal = in.get_vec2();
+    p.adhesion = in.get<double>();
+    p.touching = in.get<std::uint8_t>() != 0;
+    p.born_step = in.get<std::uint64_t>();
+    pairs.push_back(p);
+  }
+  return pairs;
+}
+
+}  // namespace
+
+// The state is every array the step reads, the pairs with their history and the step
+// count. The pairs are handed to the next neighbour-list build as its old list, which
+// carries their history over: each disc sums its contacts in (i, j) order whichever
+// candidates a build found, so a restored engine continues bitwise as the saved one would.
+void DemEngine::save_state(BinaryWriter& out) const {
+  out.put(steps_);
+  out.put(static_cast<std::uint64_t>(x_.size()));
+  out.put_vector(active_);
+  out.put_vector(fixed_);
+  out.put_vector(x_);
+  out.put_vector(v_);
+  out.put_vector(phi_dot_);
+  out.put(static_cast<std::uint64_t>(bodies_.size()));
+  for (const Body& b : bodies_) {
+    out.put(b.x);
+    out.put(b.v);
+    out.put(b.angle);
+    out.put(b.omega);
+  }
+  out.put(static_cast<std::uint64_t>(segments_.size()));
+  for (const Segment& s : segments_) {
+    out.put(s.a);
+    out.put(s.b);
+    out.put(s.velocity);
+  }
+  put_pairs(out, disc_pairs_);
+  put_pairs(out, wall_pairs_);
+}
+
+void DemEngine::load_state(BinaryReader& in) {
+  steps_ = in.get<std::uint64_t>();
+  const std::size_t n = x_.size();
+  if (in.get<std::uint64_t>() != n) in.fail("a different number of discs");
+  if (in.get_vector<std::uint8_t>() != active_) in.fail("discs removed differently");
+  if (in.get_vector<std::uint8_t>() != fixed_) in.fail("discs fixed differently");
+  auto x = in.get_vector<Vec2>(), v = in.get_vector<Vec2>();
+  auto w = in.get_vector<double>();
+  if (x.size() != n || v.size() != n || w.size() != n) in.fail("disc arrays of the wrong length");
+  x_ = std::move(x);
+  v_ = std::move(v);
+  phi_dot_ = std::move(w);
+  if (in.get<std::uint64_t>() != bodies_.size()) in.fail("a different number of rigid bodies");
+  for (Body& b : bodies_) {
+    b.x = in.get_vec2();
+    b.v = in.get_vec2();
+    b.angle = in.get<double>();
+    b.omega = in.get<double>();
+  }
+  if (in.get<std::uint64_t>() != segments_.size()) in.fail("a different number of wall segments");
+  for (Segment& s : segments_) {
+    s.a = in.get_vec2();
+    s.b = in.get_vec2();
+    s.velocity = in.get_vec2();
+  }
+  any_moving_segment_ = false;
+  for (const Segment& s : segments_) any_moving_segment_ |= s.active && s.velocity != Vec2::Zero();
+  disc_pairs_ = get_pairs<Pair>(in, n, n);
+  wall_pairs_ = get_pairs<Pair>(in, n, segments_.size());
+  // The state continues a run: nothing is freshly added, and the next step rebuilds the
+  // lists from the restored positions, carrying the restored histories.
+  std::fill(fresh_.begin(), fresh_.end(), 0);
+  any_fresh_ = false;
+  rebuild_pending_ = true;
 }
 
 }  // namespace tiltbox

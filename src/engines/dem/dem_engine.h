@@ -65,6 +65,8 @@ class DemEngine final : public Engine {
   void snapshot(DiscSnapshot& out) const override;
   void contacts(std::vector<Contact>& out) const override;
   std::size_t touching_contact_count() const override;
+  void save_state(BinaryWriter& out) const override;
+  void load_state(BinaryReader& in) override;
 
   /// Sets a disc's velocity (tests: collisions with a known approach speed).
   void set_velocity(int id, const Vec2& v, double omega = 0.0);

@@ -1,0 +1,257 @@
+// Checkpoints and resumption (tilt_test.h): a run resumed from any checkpoint, in this
+// process or after a SIGKILL of another, ends bitwise as the uninterrupted run; the dem
+// engine's checkpoints do not change its run at all; a checkpoint of another run, a
+// corrupt one and unsupported combinations are refused with exit code 2. And repeated
+// runs are bitwise reproducible.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "core/binary_io.h"
+#include "core/errors.h"
+#include "core/packing_cache.h"
+#include "core/tilt_checkpoint.h"
+#include "core/tilt_test.h"
+#include "engines/engine_factory.h"
+#include "test_support.h"
+
+namespace tiltbox {
+namespace {
+
+std::string read_bytes(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The test wedge, with the dem engine's stiffness scaled down so it runs in seconds.
+nlohmann::json checkpoint_scene() {
+  nlohmann::json j = test::small_scene();
+  j["engines"]["dem"] = {{"stiffness_scale", 0.01}, {"threads", 1}};
+  return j;
+}
+
+struct Fixture {
+  test::TempDir dir{"checkpoint"};
+  Scene scene;
+  Packing packing;
+  explicit Fixture(const nlohmann::json& j = checkpoint_scene()) : scene(load_scene(test::write_scene(dir, j))) {
+    PackingReport report;
+    packing = prepare_packing(scene, [&] { return make_deposition_engine(scene); }, dir.file("cache"), report);
+  }
+};
+
+void expect_same_run(const TiltResult& a, const TiltResult& b, const DiscSnapshot& fa, const DiscSnapshot& fb) {
+  ASSERT_TRUE(a.failure_angle_deg.has_value());
+  ASSERT_TRUE(b.failure_angle_deg.has_value());
+  EXPECT_EQ(*a.failure_angle_deg, *b.failure_angle_deg);  // bitwise
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.final_box_angle_deg, b.final_box_angle_deg);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    ASSERT_EQ(fa.active[i], fb.active[i]) << i;
+    if (!fa.active[i]) continue;
+    ASSERT_EQ(fa.position[i].x(), fb.position[i].x()) << i;
+    ASSERT_EQ(fa.position[i].y(), fb.position[i].y()) << i;
+  }
+}
+
+class Checkpoints : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Checkpoints, ResumingFromAMidRunCheckpointEndsBitwiseAsTheUninterruptedRun) {
+  Fixture f;
+  const std::string engine = GetParam();
+  const EngineMaker make = [&] { return make_engine(engine, f.scene); };
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "test run";
+  // Keep a copy of the second checkpoint: the run goes on and overwrites the file.
+  std::string second;
+  TiltHooks hooks;
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 2 written") second = read_bytes(plan.file);
+  };
+  DiscSnapshot end_whole, end_resumed;
+  const TiltResult whole = run_tilt_test(f.scene, make, f.packing, hooks, plan, &end_whole);
+  ASSERT_FALSE(second.empty()) << "the run wrote fewer than two checkpoints";
+  EXPECT_GE(whole.checkpoints_written, 2u);
+
+  CheckpointPlan resume = plan;
+  resume.resume = CheckpointPlan::Source{second, "second checkpoint"};
+  const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, {}, resume, &end_resumed);
+  ASSERT_TRUE(resumed.resumed_at_record.has_value());
+  EXPECT_EQ(*resumed.resumed_at_record,
+            static_cast<std::size_t>(std::llround(2.0 / f.scene.output.record_every_deg)));
+  expect_same_run(whole, resumed, end_whole, end_resumed);
+  EXPECT_EQ(resumed.checkpoints_written, whole.checkpoints_written);
+  EXPECT_EQ(resumed.particles, whole.particles);
+  EXPECT_EQ(resumed.initial_slope_deg, whole.initial_slope_deg);
+}
+
+TEST_P(Checkpoints, ACheckpointOfAnotherRunOrOfAnotherPackingIsRefused) {
+  Fixture f;
+  const std::string engine = GetParam();
+  const EngineMaker make = [&] { return make_engine(engine, f.scene); };
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "run A";
+  std::string first;
+  TiltHooks hooks;
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 1 written") first = read_bytes(plan.file);
+  };
+  run_tilt_test(f.scene, make, f.packing, hooks, plan);
+  ASSERT_FALSE(first.empty());
+
+  CheckpointPlan other = plan;
+  other.identity = "run B";
+  other.resume = CheckpointPlan::Source{first, "first.bin"};
+  EXPECT_THROW(run_tilt_test(f.scene, make, f.packing, {}, other), InputError);
+
+  Packing moved = f.packing;
+  moved.centre[0].x() += 1e-9;
+  CheckpointPlan same = plan;
+  same.resume = CheckpointPlan::Source{first, "first.bin"};
+  EXPECT_THROW(run_tilt_test(f.scene, make, moved, {}, same), InputError);
+
+  // Cut anywhere, the file is reported, never misread.
+  for (std::size_t cut : {std::size_t{0}, std::size_t{10}, first.size() / 2, first.size() - 1}) {
+    try {
+      decode_checkpoint(first.substr(0, cut), "cut.bin");
+      ADD_FAILURE() << "a checkpoint cut at byte " << cut << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.bin"), std::string::npos) << e.what();
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothEngines, Checkpoints, ::testing::Values("box2d", "dem"));
+
+TEST(DemCheckpoints, DoNotChangeTheRunAtAll) {
+  // The dem engine sums each disc's contacts in (i, j) order whatever its neighbour list
+  // holds, so continuing on a rebuilt engine is bitwise continuing on the same one.
+  Fixture f;
+  const EngineMaker make = [&] { return make_engine("dem", f.scene); };
+  auto engine = make();
+  DiscSnapshot end_plain, end_checkpointed;
+  const TiltResult plain = run_tilt_test(f.scene, *engine, f.packing, {}, &end_plain);
+  CheckpointPlan plan;
+  plan.every_deg = 0.5;
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "dem";
+  const TiltResult checkpointed = run_tilt_test(f.scene, make, f.packing, {}, plan, &end_checkpointed);
+  EXPECT_GT(checkpointed.checkpoints_written, 3u);
+  expect_same_run(plain, checkpointed, end_plain, end_checkpointed);
+}
+
+// --- the command line: SIGKILL and --resume
+
+int run_cli(const std::string& args) {
+  const int status = std::system((std::string(TILTBOX_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json read_json(const std::string& file) { return nlohmann::json::parse(read_bytes(file)); }
+
+TEST(KillAndResume, ARunKilledWithSigkillAndResumedGivesTheSameFailureAngleAndSeries) {
+  test::TempDir dir("kill");
+  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  const std::string common = scene + " --engine box2d --quiet --cache-dir " + dir.file("cache") + " --checkpoint-every 0.5";
+  ASSERT_EQ(run_cli("run " + common + " --out " + dir.file("whole")), 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("whole/checkpoint.bin")));  // removed once completed
+
+  // Start the same run, kill it hard once it has written a checkpoint and moved on a bit.
+  const std::string out = dir.file("killed");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + TILTBOX_BINARY + " run " + common + " --out " + out + " > /dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool checkpointed = false;
+  for (int i = 0; i < 1200 && !checkpointed; ++i) {  // at most 2 minutes
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    checkpointed = std::filesystem::exists(out + "/checkpoint.bin");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(checkpointed) << "no checkpoint within 2 minutes";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  EXPECT_FALSE(std::filesystem::exists(out + "/result.json"));  // killed: no result, no half file
+
+  ASSERT_EQ(run_cli("run " + common + " --out " + out + " --resume"), 0);
+  const nlohmann::json whole = read_json(dir.file("whole/result.json"));
+  const nlohmann::json resumed = read_json(out + "/result.json");
+  EXPECT_EQ(resumed.at("status"), "completed");
+  EXPECT_TRUE(resumed.at("resumed_at_record").is_number());
+  EXPECT_EQ(resumed.at("failure_angle_deg").get<double>(), whole.at("failure_angle_deg").get<double>());
+  EXPECT_EQ(resumed.at("steps"), whole.at("steps"));
+  EXPECT_EQ(read_bytes(out + "/series.csv"), read_bytes(dir.file("whole/series.csv")));
+}
+
+TEST(KillAndResume, UnsupportedOrMismatchedResumesExitWithCode2) {
+  test::TempDir dir("resume-refusals");
+  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  const std::string common = scene + " --quiet --cache-dir " + dir.file("cache");
+  // --resume needs the interval of the run it continues.
+  EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("a") + " --resume"), 2);
+  // An analysis block's recorder is not checkpointed.
+  nlohmann::json analysed = checkpoint_scene();
+  analysed["analysis"] = nlohmann::json::object();
+  EXPECT_EQ(run_cli("run " + test::write_scene(dir, analysed, "an.json") + " --quiet --cache-dir " + dir.file("cache") +
+                    " --out " + dir.file("b") + " --checkpoint-every 1"),
+            2);
+  // A corrupt checkpoint and a checkpoint of another run.
+  std::filesystem::create_directories(dir.file("c"));
+  test::write_text(dir.file("c/checkpoint.bin"), "not a checkpoint");
+  EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("c") + " --checkpoint-every 1 --resume"), 2);
+  EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("d") + " --checkpoint-every 5"), 0);  // writes and removes
+  Fixture f(checkpoint_scene());
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;
+  plan.file = dir.file("d/checkpoint.bin");
+  plan.identity = "written by the library, not by this command line";
+  std::string first;
+  TiltHooks hooks;
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 1 written") first = read_bytes(plan.file);
+  };
+  const EngineMaker make = [&] { return make_engine("box2d", f.scene); };
+  run_tilt_test(f.scene, make, f.packing, hooks, plan);
+  test::write_text(dir.file("d/checkpoint.bin"), first);
+  EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("d") + " --checkpoint-every 1 --resume"), 2);
+}
+
+TEST(Reproducibility, TheSameRunTwiceGivesBitwiseTheSameResultNumbers) {
+  test::TempDir dir("repro");
+  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  for (const std::string engine : {"box2d", "dem"}) {
+    const std::string common = scene + " --engine " + engine + " --quiet --cache-dir " + dir.file("cache");
+    ASSERT_EQ(run_cli("run " + common + " --out " + dir.file(engine + "1")), 0);
+    ASSERT_EQ(run_cli("run " + common + " --out " + dir.file(engine + "2")), 0);
+    nlohmann::json a = read_json(dir.file(engine + "1/result.json"));
+    nlohmann::json b = read_json(dir.file(engine + "2/result.json"));
+    for (auto* r : {&a, &b}) {  // the clock is the one thing allowed to differ
+      r->erase("wall_time_s");
+      (*r)["packing"].erase("generation_wall_time_s");
+      (*r)["packing"].erase("from_cache");
+    }
+    EXPECT_EQ(a.dump(), b.dump()) << engine;
+    EXPECT_EQ(read_bytes(dir.file(engine + "1/series.csv")), read_bytes(dir.file(engine + "2/series.csv"))) << engine;
+  }
+}
+
+}  // namespace
+}  // namespace tiltbox

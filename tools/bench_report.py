@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""Run time against error from tools/bench-accuracy's runs: one table per study
+(runs/bench/NAME-ENGINE), errors as paired differences to the reference setting on the
+same packing seed, the Pareto front, and the fastest setting within 0.5 deg.
+
+    tools/bench_report.py runs/bench docs/benchmarks.md
+"""
+import json
+import pathlib
+import statistics
+import sys
+
+TOLERANCE_DEG = 0.5  # issue 8: the default is the fastest setting within this of the reference
+
+
+def load_study(folder):
+    runs = {}
+    for result in sorted(folder.glob("*/seed*/result.json")):
+        setting, seed = result.parent.parent.name, int(result.parent.name[4:])
+        r = json.loads(result.read_text())
+        if r.get("status") != "completed":
+            continue
+        runs.setdefault(setting, {})[seed] = r
+    return runs
+
+
+def overrides_of(runs_of_setting):
+    r = next(iter(runs_of_setting.values()))
+    return ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")) or "(scene and engine defaults)"
+
+
+def summarize(runs):
+    ref = runs.get("ref", {})
+    rows = []
+    for setting, by_seed in runs.items():
+        angles = {s: r["failure_angle_deg"] for s, r in by_seed.items() if r.get("failure_angle_deg") is not None}
+        walls = [r["wall_time_s"] for r in by_seed.values()]
+        steps = [r["steps"] for r in by_seed.values()]
+        paired = [angles[s] - ref[s]["failure_angle_deg"] for s in angles
+                  if s in ref and ref[s].get("failure_angle_deg") is not None]
+        rows.append({
+            "setting": setting,
+            "overrides": overrides_of(by_seed),
+            "seeds": sorted(by_seed),
+            "angles": angles,
+            "mean": statistics.mean(angles.values()) if angles else None,
+            "bias": statistics.mean(paired) if paired else None,
+            "mean_abs": statistics.mean(abs(d) for d in paired) if paired else None,
+            "max_abs": max(abs(d) for d in paired) if paired else None,
+            "paired_seeds": len(paired),
+            "wall": statistics.median(walls),
+            "ms_per_step": 1000.0 * statistics.median(w / s for w, s in zip(walls, steps)),
+            "experiment": by_seed[min(by_seed)]["reference"].get("experiment_deg"),
+        })
+    rows.sort(key=lambda r: r["wall"])
+    return rows
+
+
+def pareto(rows):
+    front, best = [], float("inf")
+    for r in rows:  # sorted by wall time
+        if r["mean_abs"] is not None and r["mean_abs"] < best:
+            front.append(r["setting"])
+            best = r["mean_abs"]
+    return front
+
+
+def plot(studies, png):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for name, rows in studies.items():
+        pts = [r for r in rows if r["mean_abs"] is not None]
+        if not pts:
+            continue
+        line = ax.plot([r["wall"] for r in pts], [r["mean_abs"] for r in pts], "o", label=name)[0]
+        for r in pts:
+            ax.annotate(r["setting"], (r["wall"], r["mean_abs"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        front = [r for r in pts if r["setting"] in pareto(rows)]
+        ax.plot([r["wall"] for r in front], [r["mean_abs"] for r in front], "-", color=line.get_color(), alpha=0.5)
+    ax.axhline(TOLERANCE_DEG, color="grey", ls="--", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("median wall time per run (s, 2-core machine, shared)")
+    ax.set_ylabel("mean |failure angle - reference| over seeds (deg)")
+    ax.set_title("Run time against error (paired by packing seed)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    return True
+
+
+def fmt(x, digits=2):
+    return "" if x is None else f"{x:.{digits}f}"
+
+
+def main():
+    root, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    studies = {}
+    lines = ["# Run time against error", "",
+             "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
+             "rewrites this page from the runs). Each setting runs the scene on several packing seeds; its",
+             "error is the paired difference to the reference setting (the finest value of every axis at",
+             "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Wall",
+             "times are medians over the seeds, measured with two runs sharing the machine's two cores",
+             "(and sometimes a build): compare them within a study, not with other pages.",
+             f"The chosen default is the fastest setting whose mean |error| stays within {TOLERANCE_DEG} deg.", ""]
+    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+        runs = load_study(folder)
+        if not runs:
+            continue
+        rows = summarize(runs)
+        studies[folder.name] = rows
+        command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "?"
+        commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
+        exp = rows[0]["experiment"]
+        lines += [f"## {folder.name}", "", f"`{command}` at commit `{commit}`.", ""]
+        if exp:
+            lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
+        if "ref" not in runs:
+            lines += ["The reference setting has not completed yet: no errors below.", ""]
+        lines += ["| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs ref | mean abs err | max abs err | median wall (s) | ms/step |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        front = pareto(rows)
+        for r in rows:
+            per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
+            mark = " (Pareto)" if r["setting"] in front else ""
+            lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
+                         f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {r['wall']:.0f} | {r['ms_per_step']:.1f} |")
+        ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
+              and r["paired_seeds"] == len(runs.get("ref", {}))]
+        lines.append("")
+        if ok:
+            best = min(ok, key=lambda r: r["wall"])
+            lines.append(f"Fastest within {TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), "
+                         f"median {best['wall']:.0f} s per run, mean |error| {best['mean_abs']:.2f} deg over "
+                         f"{best['paired_seeds']} seeds.")
+        else:
+            lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
+        lines.append("")
+    if plot(studies, out.with_name("benchmarks-pareto.png")):
+        lines += ["![run time against error](benchmarks-pareto.png)", ""]
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
