@@ -48,6 +48,6 @@ target_include_directories(tiltbox_engines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tiltbox_engines PUBLIC tiltbox_core box2d::box2d OpenMP::OpenMP_CXX)
 target_compile_options(tiltbox_engines PRIVATE ${TILTBOX_WARNINGS})
 
-add_executable(tiltbox app/main.cpp app/progress.cpp app/shear_command.cpp)
+add_executable(tiltbox app/main.cpp app/progress.cpp app/shear_command.cpp app/sweep_command.cpp)
 target_link_libraries(tiltbox PRIVATE tiltbox_engines tiltbox_analysis CLI11::CLI11)
 target_compile_options(tiltbox PRIVATE ${TILTBOX_WARNINGS})

@@ -13,6 +13,7 @@
 #include "analysis/analysis_recorder.h"
 #include "app/progress.h"
 #include "app/shear_command.h"
+#include "app/sweep_command.h"
 #include "core/direct_shear.h"
 #include "core/errors.h"
 #include "core/lammps_export.h"
@@ -311,6 +312,19 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--format", export_format, "lammps")->default_str("lammps");
   export_cmd->add_option("--steps", export_steps, "a fixed number of steps instead of the tilt protocol (benchmarks)");
 
+  std::string sweep_file;
+  int sweep_jobs = 0;
+  bool sweep_collect = false, sweep_emit_only = false, sweep_quiet = false;
+  auto* sweep_cmd = app.add_subcommand(
+      "sweep", "run a study (scenes x engines x seeds x parameters) in parallel, resumable, into one table");
+  sweep_cmd->add_option("sweep", sweep_file, "sweep file (JSON, docs/sweeps.md)")->required();
+  sweep_cmd->add_option("--jobs", sweep_jobs, "runs at a time (default: the file's jobs, else one per core)")
+      ->check(CLI::PositiveNumber);
+  sweep_cmd->add_flag("--collect", sweep_collect, "only collect the finished runs into results.csv and results.md");
+  sweep_cmd->add_flag("--emit-only", sweep_emit_only,
+                      "only write commands.txt (GNU parallel) and sweep.sbatch (Slurm job array), run nothing");
+  sweep_cmd->add_flag("--quiet", sweep_quiet, "no progress lines");
+
   std::string check_file;
   auto* check_cmd = app.add_subcommand("check", "validate a scene file and exit");
   check_cmd->add_option("scene", check_file, "scene file (JSON)")->required();
@@ -326,6 +340,11 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run(run_args);
     if (*bench_cmd) return bench(bench_args, bench_steps);
     if (*export_cmd) return export_scene(export_args, export_format, export_steps);
+    if (*sweep_cmd) {
+      const Sweep sweep = read_sweep(sweep_file);
+      const SweepMode mode = sweep_emit_only ? SweepMode::EmitOnly : sweep_collect ? SweepMode::Collect : SweepMode::Run;
+      return run_sweep(sweep, mode, sweep_jobs, std::filesystem::read_symlink("/proc/self/exe").string(), sweep_quiet);
+    }
     if (*check_cmd) {
       const nlohmann::json document = load_document(check_file);
       const Scene scene = is_direct_shear_document(document) ? read_direct_shear_scene(document, check_file).base

@@ -1,0 +1,138 @@
+// `tiltbox sweep` (src/app/sweep_command.h): the expansion of a sweep file, its refusal of
+// bad files (exit code 2), the cluster scripts, and a sweep killed mid-way that resumes
+// without redoing or losing a finished run.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "test_support.h"
+
+namespace tiltbox {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run_cli(const std::string& args) {
+  const int status = std::system((std::string(TILTBOX_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t count_lines(const std::string& text, const std::string& containing = "") {
+  std::istringstream in(text);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += line.find(containing) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+// Two seeds x two tilt rates of the fast test wedge; the sweep file sits beside the scene.
+nlohmann::json sweep_of(const std::string& out, int jobs) {
+  return {{"name", "test-sweep"},
+          {"scenes", {"scene.json"}},
+          {"engines", {"box2d"}},
+          {"seeds", {1, 2}},
+          {"parameters", {{{"pointer", "/tilt/rate_deg_per_s"}, {"values", {6.0, 8.0}}}}},
+          {"set", {"/output/record_every_deg=0.05"}},
+          {"checkpoint_every_deg", 1.0},
+          {"out", out},
+          {"jobs", jobs}};
+}
+
+TEST(Sweep, WritesOneCommandPerRunForGnuParallelAndASlurmArray) {
+  test::TempDir dir("sweep-emit");
+  test::write_scene(dir, test::small_scene());
+  const std::string out = dir.file("out");
+  test::write_text(dir.file("sweep.json"), sweep_of(out, 1).dump());
+  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --emit-only"), 0);
+  const std::string commands = read_text(out + "/commands.txt");
+  EXPECT_EQ(count_lines(commands), 4u);  // 2 seeds x 2 rates
+  EXPECT_EQ(count_lines(commands, "--resume"), 4u);
+  EXPECT_EQ(count_lines(commands, "/tilt/rate_deg_per_s=8.0"), 2u);
+  EXPECT_EQ(count_lines(commands, "/packing/seed=2"), 2u);
+  EXPECT_NE(read_text(out + "/sweep.sbatch").find("#SBATCH --array=1-4"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out + "/results.csv"));  // nothing ran
+}
+
+TEST(Sweep, BadSweepFilesExitWithCode2) {
+  test::TempDir dir("sweep-bad");
+  test::write_scene(dir, test::small_scene());
+  auto refused = [&](nlohmann::json j) {
+    test::write_text(dir.file("bad.json"), j.dump());
+    return run_cli("sweep " + dir.file("bad.json") + " --emit-only") == 2;
+  };
+  const std::string out = dir.file("out");
+  nlohmann::json j = sweep_of(out, 1);
+  j["unknown_key"] = 1;
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["scenes"] = {"missing.json"};
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["parameters"][0]["values"] = {-1.0};  // a negative tilt rate: the scene itself refuses it
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["engines"] = {"bullet"};
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["seeds"] = nlohmann::json::array();
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["name"] = "has space";
+  EXPECT_TRUE(refused(j));
+  test::write_text(dir.file("bad.json"), "{ not json");
+  EXPECT_EQ(run_cli("sweep " + dir.file("bad.json")), 2);
+}
+
+TEST(Sweep, AKilledSweepResumesWithoutRedoingOrLosingFinishedRuns) {
+  test::TempDir dir("sweep-kill");
+  test::write_scene(dir, test::small_scene());
+  const std::string out = dir.file("out");
+  test::write_text(dir.file("sweep.json"), sweep_of(out, 1).dump());
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + TILTBOX_BINARY + " sweep " + dir.file("sweep.json") + " --quiet > /dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill the sweep (and with it its running child) once the first run has finished.
+  const std::string first = out + "/small-box2d-seed1-rate_deg_per_s=6.0/result.json";
+  bool finished = false;
+  for (int i = 0; i < 1800 && !finished; ++i) {  // at most 3 minutes
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    finished = read_text(first).find("\"status\": \"completed\"") != std::string::npos;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(finished) << "the first run did not finish within 3 minutes";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep ended before it could be killed";
+  const std::string first_bytes = read_text(first);
+  const auto first_time = fs::last_write_time(first);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the orphaned child is gone too
+
+  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
+  EXPECT_EQ(fs::last_write_time(first), first_time) << "a finished run was redone";
+  EXPECT_EQ(read_text(first), first_bytes);
+  const std::string table = read_text(out + "/results.csv");
+  EXPECT_EQ(count_lines(table, ",completed,"), 4u) << table;
+  // Collecting again reads the same runs and runs nothing.
+  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --collect"), 0);
+  EXPECT_EQ(read_text(out + "/results.csv"), table);
+}
+
+}  // namespace
+}  // namespace tiltbox
