@@ -2,6 +2,7 @@
 add_library(tiltbox_core STATIC
   core/json_reader.cpp
   core/scene.cpp
+  core/reinforcement.cpp
   core/material.cpp
   core/slope_geometry.cpp
   core/packing.cpp

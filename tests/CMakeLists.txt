@@ -20,6 +20,7 @@ add_executable(tiltbox_tests
   stability_test.cpp
   checkpoint_test.cpp
   sweep_test.cpp
+  reinforcement_test.cpp
 )
 target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines tiltbox_analysis GTest::gtest_main)
 target_compile_options(tiltbox_tests PRIVATE ${TILTBOX_WARNINGS})

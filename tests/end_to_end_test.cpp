@@ -100,7 +100,7 @@ TEST(EndToEnd, AHeldSlopeStopsTiltingThereAndReportsItsDisplacement) {
 }
 
 TEST(EndToEnd, CheckAcceptsEveryShippedSceneAndRefusesABrokenOne) {
-  for (const char* name : {"A1", "A2", "B1", "B2", "shear-I"}) {
+  for (const char* name : {"A1", "A2", "B1", "B2", "C1", "C2", "D1", "D2", "shear-I"}) {
     EXPECT_EQ(run_cli(std::string("check ") + TILTBOX_SCENES_DIR + "/" + name + ".json"), 0) << name;
   }
   test::TempDir dir("check");

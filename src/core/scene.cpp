@@ -141,6 +141,58 @@ OutputSpec read_output(JsonReader r) {
   return o;
 }
 
+ReinforcementSpec read_reinforcement(JsonReader r, const Scene& s) {
+  ReinforcementSpec spec;
+  const double surface_length = std::hypot(s.box.length, s.packing.crest_height);
+  if (auto t = r.find("tape")) {
+    ReinforcementSpec::Tape tape;
+    tape.strips = static_cast<int>(t->integer_or("strips", tape.strips, 1, 100));
+    tape.strip_length_m = t->number_or("strip_length_m", tape.strip_length_m, Range::open_closed(0.0, 10.0));
+    tape.depth_m = t->number_or("depth_m", tape.depth_m, Range::open_closed(0.0, 1.0));
+    tape.gap_m = t->number_or("gap_m", tape.gap_m, Range::closed(0.0, 10.0));
+    const double covered = tape.strips * tape.strip_length_m + (tape.strips - 1) * tape.gap_m;
+    if (covered > surface_length) {
+      t->fail("the strips cover " + std::to_string(covered) + " m, more than the surface's " +
+              std::to_string(surface_length) + " m");
+    }
+    if (tape.depth_m < s.largest_diameter()) t->at("depth_m").fail("must be at least one large rod diameter");
+    t->finish();
+    spec.tape = tape;
+  }
+  if (auto b = r.find("toe_block")) {
+    ReinforcementSpec::ToeBlock block;
+    block.length_m = b->number("length_m", Range::open_closed(0.0, 0.5 * s.box.length));
+    if (b->has("height_m")) block.height_m = b->number("height_m", Range::open_closed(0.0, s.box.height));
+    if (b->has("friction_deg")) block.friction_deg = b->number("friction_deg", Range::closed(0.0, 89.0));
+    b->finish();
+    spec.toe_block = block;
+  }
+  if (auto n = r.find("nails")) {
+    ReinforcementSpec::Nails nails;
+    nails.length_m = n->number_or("length_m", nails.length_m, Range::open_closed(0.0, 1.0));
+    nails.embedment_m = n->number_or("embedment_m", nails.embedment_m, Range::open_closed(0.0, nails.length_m));
+    nails.angle_to_surface_deg = n->number_or("angle_to_surface_deg", nails.angle_to_surface_deg, Range::closed(0.0, 180.0));
+    nails.thickness_m = n->number_or("thickness_m", nails.thickness_m, Range::open_closed(0.0, 0.02));
+    if (nails.thickness_m < s.smallest_diameter() * (1.0 - 1e-9)) {
+      // The dem engine's time step is chosen for the smallest rod; no disc may be lighter.
+      n->at("thickness_m").fail("must be at least the smallest rod diameter (" + std::to_string(s.smallest_diameter()) + " m)");
+    }
+    if (auto pos = n->find("positions_along_m")) {
+      for (JsonReader x : pos->as_array(1, 100)) nails.positions_along_m.push_back(x.as_number(Range::closed(0.0, surface_length)));
+      nails.count = static_cast<int>(nails.positions_along_m.size());
+      if (n->has("count") && n->integer("count", 1, 100) != nails.count) {
+        n->at("count").fail("must equal the number of positions_along_m (or be left out)");
+      }
+    } else {
+      nails.count = static_cast<int>(n->integer_or("count", nails.count, 1, 100));
+    }
+    n->finish();
+    spec.nails = nails;
+  }
+  r.finish();
+  return spec;
+}
+
 AnalysisSpec read_analysis(JsonReader r) {
   AnalysisSpec a;
   a.enabled = true;
@@ -244,6 +296,7 @@ Scene read_scene(const nlohmann::json& document, const std::string& file) {
   s.failure = read_failure(root.at("failure"), surface_length);
   if (auto o = root.find("output")) s.output = read_output(*o);
   if (auto a = root.find("analysis")) s.analysis = read_analysis(*a);
+  if (auto rf = root.find("reinforcement")) s.reinforcement = read_reinforcement(*rf, s);
   if ((s.output.pictures || s.output.vtk || s.output.contacts_csv) && !s.analysis.enabled) {
     root.at("output").fail("pictures, vtk and contacts_csv need an analysis block (they show the analysed states)");
   }

@@ -104,6 +104,44 @@ struct AnalysisSpec {
   std::vector<Region> regions;
 };
 
+/// Slope stabilization (MODEL.md section 5, Table 3), built into the settled packing before
+/// the tilt test settles it at its initial angle. Each measure is optional.
+struct ReinforcementSpec {
+  /// Surface tape strips, laid end to end from the crest side: every rod whose centre lies
+  /// in a strip's band (`depth_m` under the surface, `strip_length_m` along it) is glued to
+  /// the others of its strip into one rigid cluster; neighbouring strips are separate.
+  struct Tape {
+    int strips = 5;
+    double strip_length_m = 0.15;
+    double depth_m = 0.025;
+    double gap_m = 0.0;  ///< between neighbouring strips
+  };
+  /// A rigid block fixed to the box at the toe, x in [0, length], y in [0, height]; the
+  /// rods it displaces are removed (no gap is left: the slope settles against it).
+  struct ToeBlock {
+    double length_m = 0.04;
+    std::optional<double> height_m;      ///< absent: flush with the surface at x = length
+    std::optional<double> friction_deg;  ///< of its faces; absent: the box walls' (the rods' mu)
+  };
+  /// Thin rough sheets (nails): free rigid bodies, each a row of discs of the sheet's
+  /// thickness at a spacing of one radius (a bumpy surface). The head lies on the surface
+  /// at `positions_along_m`; the sheet runs into the slope at `angle_to_surface_deg` (90:
+  /// perpendicular; below 90 it leans upslope into the slope, above 90 downslope).
+  struct Nails {
+    int count = 5;
+    double length_m = 0.10;
+    double embedment_m = 0.10;  ///< of the length, below the surface; the rest sticks out
+    double angle_to_surface_deg = 90.0;
+    double thickness_m = 0.0016;
+    /// Absent: evenly spaced where every angle fits (reinforcement.h).
+    std::vector<double> positions_along_m;
+  };
+  std::optional<Tape> tape;
+  std::optional<ToeBlock> toe_block;
+  std::optional<Nails> nails;
+  bool any() const { return tape || toe_block || nails; }
+};
+
 struct Reference {
   std::string case_id;
   std::optional<std::pair<double, double>> experiment_deg;
@@ -125,6 +163,7 @@ struct Scene {
   FailureSpec failure;
   OutputSpec output;
   AnalysisSpec analysis;
+  ReinforcementSpec reinforcement;
   Reference reference;
   /// The scene document, owned here so engine adapters can validate their own settings
   /// block (`/engines/NAME`) with the file and JSON path in their messages.

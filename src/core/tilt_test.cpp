@@ -116,6 +116,7 @@ nlohmann::json TiltResult::to_json() const {
           {"removed_discs", removed},
           {"frozen_discs", frozen},
           {"checkpoints_written", checkpoints_written},
+          {"reinforcement", reinforcement},
           {"resumed_at_record", resumed_at_record ? nlohmann::json(*resumed_at_record) : nlohmann::json()},
           {"steps", steps},
           {"sim_time_s", sim_time_s},
@@ -129,13 +130,23 @@ nlohmann::json TiltResult::to_json() const {
                                   : nlohmann::json()}};
 }
 
-void build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing) {
-  build_box_walls(engine, scene.box, scene.material.friction_coefficient());
+ReinforcementReport build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing) {
+  const double wall_friction = scene.material.friction_coefficient();
+  build_box_walls(engine, scene.box, wall_friction);
   for (std::size_t i = 0; i < packing.size(); ++i) engine.add_disc({packing.centre[i], packing.radius[i], false});
+  ReinforcementReport reinforcement;
+  if (scene.reinforcement.any()) {
+    DiscSnapshot s;
+    engine.snapshot(s);
+    const double d_max = scene.largest_diameter();
+    const SurfaceLine surface = fit_surface(s, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
+    reinforcement = build_reinforcement(scene, engine, surface, wall_friction);
+  }
   engine.set_friction_enabled(true);
   // Packings are prepared dry; the menisci form in the settled packing (adhesion.h).
   engine.set_adhesion(scene.adhesion);
   engine.set_gravity(gravity_in_box_frame(scene.gravity, scene.tilt.initial_box_angle_deg));
+  return reinforcement;
 }
 
 namespace {
@@ -164,19 +175,20 @@ class EngineSlot {
 
   /// A fresh engine with the tilt model rebuilt by the calls that made the checkpointed
   /// one (build, freeze, removals), then the checkpoint's dynamic state.
-  void rebuild(const Scene& scene, const Packing& packing, const Checkpoint& c, const std::string& source) {
+  ReinforcementReport rebuild(const Scene& scene, const Packing& packing, const Checkpoint& c, const std::string& source) {
     if (!make_) throw std::logic_error("EngineSlot::rebuild: no engine maker");
     std::unique_ptr<Engine> e = (*make_)();
     if (e->name() != c.engine_name) {
       throw InputError(source, "", "was written by engine " + c.engine_name + ", not " + e->name());
     }
-    build_tilt_model(scene, *e, packing);
+    ReinforcementReport reinforcement = build_tilt_model(scene, *e, packing);
     for (int id : c.state.frozen) e->fix_disc(id);
     for (int id : c.state.removed) e->remove_disc(id);
     BinaryReader in(c.engine_state, source);
     e->load_state(in);
     owned_ = std::move(e);
     current_ = owned_.get();
+    return reinforcement;
   }
 
  private:
@@ -220,17 +232,21 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
     if (c.packing.centre != packing.centre || c.packing.radius != packing.radius) {
       throw InputError(plan.resume->source, "", "was made from another packing than this run's");
     }
-    engine.rebuild(scene, packing, c, plan.resume->source);
+    result.reinforcement = engine.rebuild(scene, packing, c, plan.resume->source).to_json();
     st = c.state;
     result.resumed_at_record = st.angles.size();
     engine->snapshot(snap);
   } else {
-    build_tilt_model(scene, *engine, packing);
+    const ReinforcementReport reinforcement = build_tilt_model(scene, *engine, packing);
+    result.reinforcement = reinforcement.to_json();
     if (scene.tilt.freeze_below_depth_m) {
       engine->snapshot(snap);
+      std::vector<std::uint8_t> rigid(snap.size(), 0);  // a nail or a strip moves as a whole: never frozen
+      for (int id : reinforcement.rigid_discs) rigid[static_cast<std::size_t>(id)] = 1;
       const SurfaceLine packed = fit_surface(snap, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
       for (std::size_t i = 0; i < snap.size(); ++i) {
-        if (snap.active[i] && !snap.fixed[i] && packed.depth_below(snap.position[i]) > *scene.tilt.freeze_below_depth_m) {
+        if (snap.active[i] && !snap.fixed[i] && !rigid[i] &&
+            packed.depth_below(snap.position[i]) > *scene.tilt.freeze_below_depth_m) {
           engine->fix_disc(static_cast<int>(i));
           st.frozen.push_back(static_cast<int>(i));
         }

@@ -11,6 +11,7 @@
 
 #include "core/engine.h"
 #include "core/packing.h"
+#include "core/reinforcement.h"
 #include "core/slip_surface.h"
 #include "core/slope_geometry.h"
 #include "core/scene.h"
@@ -55,6 +56,7 @@ struct TiltResult {
   std::size_t removed = 0;                      ///< left over the toe, whole run
   std::size_t frozen = 0;                       ///< fixed below tilt.freeze_below_depth_m
   std::uint64_t checkpoints_written = 0;        ///< over the whole run, all processes
+  nlohmann::json reinforcement = nlohmann::json::object();  ///< what build_reinforcement built
   std::optional<std::size_t> resumed_at_record; ///< set when this process resumed a checkpoint
   std::uint64_t steps = 0;
   double sim_time_s = 0.0;                      ///< settling + tilting
@@ -104,9 +106,9 @@ struct CheckpointPlan {
   std::optional<Source> resume;  ///< a checkpoint to continue from
 };
 
-/// Builds the box walls and the discs of `packing` in `engine`, friction on, gravity at the
-/// initial box angle: the model a tilt test starts from.
-void build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing);
+/// Builds the box walls, the discs of `packing` and the scene's reinforcement in `engine`,
+/// friction on, gravity at the initial box angle: the model a tilt test starts from.
+ReinforcementReport build_tilt_model(const Scene& scene, Engine& engine, const Packing& packing);
 
 /// Runs the test. Throws SimulationError (with the step and disc) when the run goes
 /// unstable; records already passed to on_record stay valid.

@@ -1,0 +1,191 @@
+#include "core/reinforcement.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.h"
+
+namespace tiltbox {
+namespace {
+
+Vec2 closest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return a + t * ab;
+}
+
+// Distance from p to the rectangle [x0, x1] x [y0, y1] (0 inside).
+double distance_to_box(const Vec2& p, double x0, double x1, double y0, double y1) {
+  const double dx = std::max({x0 - p.x(), 0.0, p.x() - x1});
+  const double dy = std::max({y0 - p.y(), 0.0, p.y() - y1});
+  return std::hypot(dx, dy);
+}
+
+struct SurfaceFrame {
+  Vec2 origin;   ///< the surface above x = 0
+  Vec2 tangent;  ///< unit, upslope
+  Vec2 inward;   ///< unit, normal to the surface, into the slope
+  Vec2 at(double along) const { return origin + along * tangent; }
+};
+
+SurfaceFrame frame_of(const SurfaceLine& s) {
+  const double a = deg_to_rad(s.inclination_deg);
+  return {Vec2(0.0, s.height_at_toe), Vec2(std::cos(a), std::sin(a)), Vec2(std::sin(a), -std::cos(a))};
+}
+
+bool is_free_rod(const DiscSnapshot& s, std::size_t i) { return s.active[i] && !s.fixed[i]; }
+
+}  // namespace
+
+nlohmann::json ReinforcementReport::to_json() const {
+  nlohmann::json j = nlohmann::json::object();
+  if (!strips.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const Strip& s : strips) list.push_back({{"along_m", {s.along_from_m, s.along_to_m}}, {"rods", s.rods}});
+    j["tape_strips"] = list;
+  }
+  if (toe_block) {
+    j["toe_block"] = {{"length_m", toe_block_length_m},
+                      {"height_m", toe_block_height_m},
+                      {"rods_removed", toe_block_rods_removed}};
+  }
+  if (!nails.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const Nail& n : nails) {
+      list.push_back({{"head_along_m", n.head_along_m},
+                      {"head_m", {n.head.x(), n.head.y()}},
+                      {"tip_m", {n.tip.x(), n.tip.y()}},
+                      {"discs", n.discs},
+                      {"rods_removed", n.rods_removed}});
+    }
+    j["nails"] = list;
+  }
+  return j;
+}
+
+std::vector<double> default_nail_positions(const ReinforcementSpec::Nails& nails, const SurfaceLine& surface,
+                                           double surface_length, double margin) {
+  const double a = deg_to_rad(surface.inclination_deg);
+  // Straight down is the deepest any angle takes a nail: its embedment plus a margin.
+  const double from = std::max(0.0, (nails.embedment_m + margin - surface.height_at_toe) / std::sin(a));
+  // Lying along the surface upslope is the farthest towards the crest it can reach.
+  const double to = surface_length - nails.length_m - margin;
+  std::vector<double> positions;
+  if (!(to > from)) return positions;
+  for (int k = 0; k < nails.count; ++k) positions.push_back(from + (k + 0.5) * (to - from) / nails.count);
+  return positions;
+}
+
+ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, const SurfaceLine& surface,
+                                        double wall_friction) {
+  ReinforcementReport report;
+  const ReinforcementSpec& spec = scene.reinforcement;
+  if (!spec.any()) return report;
+  const SurfaceFrame f = frame_of(surface);
+  const double surface_length = scene.box.length / std::cos(deg_to_rad(surface.inclination_deg));
+  const double margin = 2.0 * scene.largest_diameter();
+  DiscSnapshot s;
+  engine.snapshot(s);
+
+  // Toe block first: the rods inside it go, the block's faces become fixed walls.
+  if (spec.toe_block) {
+    const double L = spec.toe_block->length_m;
+    const double H = spec.toe_block->height_m.value_or(surface.height_at(L));
+    if (!(H > 0.0) || H > scene.box.height) {
+      throw InputError(scene.file, "/reinforcement/toe_block", "the block's height " + std::to_string(H) +
+                                                                   " m does not fit the box");
+    }
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (is_free_rod(s, i) && distance_to_box(s.position[i], 0.0, L, 0.0, H) < s.radius[i]) {
+        engine.remove_disc(static_cast<int>(i));
+        s.active[i] = 0;
+        ++report.toe_block_rods_removed;
+      }
+    }
+    const double mu = spec.toe_block->friction_deg ? std::tan(deg_to_rad(*spec.toe_block->friction_deg)) : wall_friction;
+    engine.add_segment({Vec2(0.0, 0.0), Vec2(0.0, H), mu});
+    engine.add_segment({Vec2(0.0, H), Vec2(L, H), mu});
+    engine.add_segment({Vec2(L, H), Vec2(L, 0.0), mu});
+    report.toe_block = true;
+    report.toe_block_length_m = L;
+    report.toe_block_height_m = H;
+  }
+
+  // Nails: the rods they displace go, each nail is a free rigid row of discs.
+  if (spec.nails) {
+    const ReinforcementSpec::Nails& n = *spec.nails;
+    std::vector<double> positions = n.positions_along_m;
+    if (positions.empty()) {
+      positions = default_nail_positions(n, surface, surface_length, margin);
+      if (positions.empty()) {
+        throw InputError(scene.file, "/reinforcement/nails", "the slope is too shallow or short for nails of this length");
+      }
+    }
+    const double theta = deg_to_rad(n.angle_to_surface_deg);
+    const Vec2 dir = std::cos(theta) * f.tangent + std::sin(theta) * f.inward;
+    const double r_nail = 0.5 * n.thickness_m;
+    for (std::size_t k = 0; k < positions.size(); ++k) {
+      ReinforcementReport::Nail nail;
+      nail.head_along_m = positions[k];
+      nail.head = f.at(positions[k]);
+      const Vec2 out = nail.head - (n.length_m - n.embedment_m) * dir;
+      nail.tip = nail.head + n.embedment_m * dir;
+      for (const Vec2& end : {out, nail.tip}) {
+        if (end.y() < r_nail || end.x() < r_nail || end.x() > scene.box.length - r_nail) {
+          throw InputError(scene.file, "/reinforcement/nails",
+                           "nail " + std::to_string(k) + " at " + std::to_string(positions[k]) + " m along the surface, " +
+                               std::to_string(n.angle_to_surface_deg) + " deg, would reach out of the box to (" +
+                               std::to_string(end.x()) + ", " + std::to_string(end.y()) + ") m");
+        }
+      }
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        if (!is_free_rod(s, i)) continue;
+        if ((s.position[i] - closest_on_segment(s.position[i], out, nail.tip)).norm() < s.radius[i] + r_nail) {
+          engine.remove_disc(static_cast<int>(i));
+          s.active[i] = 0;
+          ++nail.rods_removed;
+        }
+      }
+      // Discs one radius apart: a sheet with a bumpy surface (its roughness).
+      RigidBodySpec body;
+      const auto intervals = static_cast<int>(std::ceil(n.length_m / r_nail));
+      for (int m = 0; m <= intervals; ++m) {
+        body.discs.push_back({out + (n.length_m * m / intervals) * dir, r_nail, false});
+      }
+      const int first = engine.add_rigid_body(body);
+      for (int m = 0; m <= intervals; ++m) report.rigid_discs.push_back(first + m);
+      nail.discs = body.discs.size();
+      report.nails.push_back(nail);
+    }
+  }
+
+  // Tape strips from the crest side: each glues the rods of its band into a rigid cluster.
+  if (spec.tape) {
+    const ReinforcementSpec::Tape& t = *spec.tape;
+    for (int k = 0; k < t.strips; ++k) {
+      ReinforcementReport::Strip strip;
+      strip.along_to_m = surface_length - k * (t.strip_length_m + t.gap_m);
+      strip.along_from_m = strip.along_to_m - t.strip_length_m;
+      RigidBodySpec body;
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        if (!is_free_rod(s, i)) continue;
+        const Vec2& p = s.position[i];
+        const double along = surface.along(p);
+        if (surface.depth_below(p) <= t.depth_m && along >= strip.along_from_m && along < strip.along_to_m) {
+          engine.remove_disc(static_cast<int>(i));
+          s.active[i] = 0;
+          body.discs.push_back({p, s.radius[i], false});
+        }
+      }
+      strip.rods = body.discs.size();
+      if (!body.discs.empty()) {
+        const int first = engine.add_rigid_body(body);
+        for (std::size_t m = 0; m < body.discs.size(); ++m) report.rigid_discs.push_back(first + static_cast<int>(m));
+      }
+      report.strips.push_back(strip);
+    }
+  }
+  return report;
+}
+
+}  // namespace tiltbox

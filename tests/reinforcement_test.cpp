@@ -1,0 +1,216 @@
+// Slope stabilization (core/reinforcement.h) on both engines: tape strips glue exactly the
+// rods of their bands into rigid clusters, a toe block keeps every rod out of its corner,
+// nails are rigid rows at the angle asked, the default nail positions fit every angle, bad
+// reinforcement blocks are refused, and on the test wedge tape strips raise the failure
+// angle, as they do in the paper's C1 against B1.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/packing_cache.h"
+#include "core/reinforcement.h"
+#include "core/tilt_test.h"
+#include "engines/engine_factory.h"
+#include "test_support.h"
+
+namespace tiltbox {
+namespace {
+
+nlohmann::json wedge() {
+  nlohmann::json j = test::small_scene();
+  j["engines"]["dem"] = {{"stiffness_scale", 0.01}, {"threads", 1}};
+  return j;
+}
+
+// A tape band of the small wedge (surface 0.26 m long), a toe block and two nails.
+nlohmann::json tape() { return {{"strips", 3}, {"strip_length_m", 0.06}, {"depth_m", 0.012}}; }
+nlohmann::json nails(double angle) {
+  return {{"count", 2}, {"length_m", 0.03}, {"embedment_m", 0.025}, {"thickness_m", 0.005}, {"angle_to_surface_deg", angle}};
+}
+
+struct Built {
+  test::TempDir dir{"reinforce"};
+  Scene scene;
+  Packing packing;
+  std::unique_ptr<Engine> engine;
+  ReinforcementReport report;
+  DiscSnapshot before;  ///< the rods as the packing had them, before the reinforcement
+  SurfaceLine surface;
+  Built(const nlohmann::json& reinforcement, const std::string& engine_name) {
+    nlohmann::json j = wedge();
+    j["reinforcement"] = reinforcement;
+    scene = load_scene(test::write_scene(dir, j));
+    PackingReport r;
+    packing = prepare_packing(scene, [&] { return make_deposition_engine(scene); }, dir.file("cache"), r);
+    {
+      auto plain = make_engine(engine_name, scene);
+      Scene bare = scene;
+      bare.reinforcement = {};
+      build_tilt_model(bare, *plain, packing);
+      plain->snapshot(before);
+    }
+    const double d = scene.largest_diameter();
+    surface = fit_surface(before, 2.0 * d, 2.0 * d, scene.box.length - 2.0 * d);
+    engine = make_engine(engine_name, scene);
+    report = build_tilt_model(scene, *engine, packing);
+  }
+};
+
+class Reinforcement : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Reinforcement, TapeStripsGlueExactlyTheRodsOfTheirBandsIntoRigidClusters) {
+  Built b({{"tape", tape()}}, GetParam());
+  ASSERT_EQ(b.report.strips.size(), 3u);
+  // Count the band's rods independently, from the packing before the tape.
+  const double length = b.scene.box.length / std::cos(deg_to_rad(b.surface.inclination_deg));
+  std::size_t in_band = 0, glued = 0;
+  for (std::size_t i = 0; i < b.before.size(); ++i) {
+    if (!b.before.active[i] || b.before.fixed[i]) continue;
+    const double along = b.surface.along(b.before.position[i]);
+    in_band += b.surface.depth_below(b.before.position[i]) <= 0.012 && along >= length - 0.18 && along < length;
+  }
+  for (const auto& s : b.report.strips) {
+    EXPECT_NEAR(s.along_to_m - s.along_from_m, 0.06, 1e-12);
+    EXPECT_GT(s.rods, 5u);
+    glued += s.rods;
+  }
+  EXPECT_EQ(glued, in_band);
+  EXPECT_EQ(b.report.rigid_discs.size(), glued);
+
+  // Rigid: the distances inside a strip do not change while the slope settles.
+  DiscSnapshot s0, s1;
+  b.engine->snapshot(s0);
+  for (int k = 0; k < 400; ++k) b.engine->step();
+  b.engine->snapshot(s1);
+  const std::vector<int>& ids = b.report.rigid_discs;
+  const std::size_t n0 = b.report.strips[0].rods;
+  double moved = 0.0;
+  for (std::size_t k = 1; k < n0; ++k) {
+    const auto i = static_cast<std::size_t>(ids[0]), j = static_cast<std::size_t>(ids[k]);
+    EXPECT_NEAR((s1.position[i] - s1.position[j]).norm(), (s0.position[i] - s0.position[j]).norm(), 2e-6) << k;
+    moved = std::max(moved, (s1.position[j] - s0.position[j]).norm());
+  }
+  EXPECT_GT(moved, 1e-7);  // it did settle (it is not fixed)
+}
+
+TEST_P(Reinforcement, TheToeBlockKeepsEveryRodOutOfItsCorner) {
+  Built b({{"toe_block", {{"length_m", 0.03}}}}, GetParam());
+  ASSERT_TRUE(b.report.toe_block);
+  const double H = b.report.toe_block_height_m;
+  EXPECT_NEAR(H, b.surface.height_at(0.03), 1e-12);  // flush by default
+  EXPECT_GT(b.report.toe_block_rods_removed, 0u);
+  for (int k = 0; k < 1000; ++k) b.engine->step();
+  DiscSnapshot s;
+  b.engine->snapshot(s);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.active[i] || s.fixed[i]) continue;
+    const Vec2& p = s.position[i];
+    const bool inside = p.x() > 0.0 && p.x() < 0.03 && p.y() > 0.0 && p.y() < H;
+    EXPECT_FALSE(inside) << "rod " << i << " at (" << p.x() << ", " << p.y() << ") is inside the block";
+  }
+}
+
+TEST_P(Reinforcement, NailsAreRigidRowsAtTheAngleAskedWithNoRodOverlappingThem) {
+  for (double angle : {57.5, 90.0, 135.0}) {
+    Built b({{"nails", nails(angle)}}, GetParam());
+    ASSERT_EQ(b.report.nails.size(), 2u);
+    for (const auto& n : b.report.nails) {
+      const Vec2 d = (n.tip - n.head).normalized();
+      const double a = deg_to_rad(b.surface.inclination_deg);
+      const Vec2 t(std::cos(a), std::sin(a)), inward(std::sin(a), -std::cos(a));
+      EXPECT_NEAR(rad_to_deg(std::atan2(d.dot(inward), d.dot(t))), angle, 1e-9);
+      EXPECT_NEAR((n.tip - n.head).norm(), 0.025, 1e-12);  // the embedment
+      EXPECT_NEAR(b.surface.depth_below(n.head), 0.0, 1e-12);
+    }
+    DiscSnapshot s;
+    b.engine->snapshot(s);
+    std::vector<std::uint8_t> nail(s.size(), 0);
+    for (int id : b.report.rigid_discs) nail[static_cast<std::size_t>(id)] = 1;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (!s.active[i] || s.fixed[i] || nail[i]) continue;
+      for (int id : b.report.rigid_discs) {
+        const auto j = static_cast<std::size_t>(id);
+        EXPECT_GE((s.position[i] - s.position[j]).norm(), s.radius[i] + s.radius[j] - 1e-9) << angle;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothEngines, Reinforcement, ::testing::Values("box2d", "dem"));
+
+TEST(NailPositions, TheDefaultsFitEveryAngleFrom0To180Degrees) {
+  // The D cases' geometry: a 0.82 m box, the settled surface at 17.6 deg through the toe.
+  SurfaceLine surface;
+  surface.inclination_deg = 17.6;
+  const double length = 0.82 / std::cos(deg_to_rad(17.6));
+  ReinforcementSpec::Nails n;  // five 0.10 m sheets, fully inserted
+  const double margin = 0.006;
+  const std::vector<double> at = default_nail_positions(n, surface, length, margin);
+  ASSERT_EQ(at.size(), 5u);
+  const double a = deg_to_rad(17.6);
+  for (double s : at) {
+    for (double angle = 0.0; angle <= 180.0; angle += 7.5) {
+      const double th = deg_to_rad(angle);
+      const Vec2 head = s * Vec2(std::cos(a), std::sin(a));
+      const Vec2 dir = std::cos(th) * Vec2(std::cos(a), std::sin(a)) + std::sin(th) * Vec2(std::sin(a), -std::cos(a));
+      const Vec2 tip = head + 0.10 * dir;
+      EXPECT_GE(tip.y(), margin - 1e-12) << s << " m, " << angle << " deg";
+      EXPECT_LE(tip.x(), 0.82) << s << " m, " << angle << " deg";
+      EXPECT_GE(tip.x(), 0.0) << s << " m, " << angle << " deg";
+    }
+  }
+  for (std::size_t k = 1; k < at.size(); ++k) EXPECT_NEAR(at[k] - at[k - 1], at[1] - at[0], 1e-12);  // even
+}
+
+TEST(ReinforcementScene, BadBlocksAreRefusedNamingThePath) {
+  test::TempDir dir("reinforce-bad");
+  auto refused = [&](const nlohmann::json& r, const std::string& path) {
+    nlohmann::json j = wedge();
+    j["reinforcement"] = r;
+    try {
+      load_scene(test::write_scene(dir, j));
+    } catch (const InputError& e) {
+      return std::string(e.what()).find(path) != std::string::npos;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused({{"tape", {{"strips", 10}, {"strip_length_m", 0.06}}}}, "/reinforcement/tape"));  // longer than the surface
+  EXPECT_TRUE(refused({{"tape", {{"strips", 3}, {"strip_length_m", 0.06}, {"depth_m", 0.001}}}},
+                      "/reinforcement/tape/depth_m"));  // below one rod
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.001}}}}, "/reinforcement/nails/thickness_m"));  // lighter than any rod
+  EXPECT_TRUE(refused({{"nails", {{"count", 3}, {"thickness_m", 0.005}, {"positions_along_m", {0.1, 0.2}}}}},
+                      "/reinforcement/nails/count"));
+  EXPECT_TRUE(refused({{"nails", {{"embedment_m", 0.2}, {"length_m", 0.1}, {"thickness_m", 0.005}}}},
+                      "/reinforcement/nails/embedment_m"));
+  EXPECT_TRUE(refused({{"toe_block", {{"length_m", 0.2}}}}, "/reinforcement/toe_block/length_m"));  // over half the box
+  EXPECT_TRUE(refused({{"anchors", nlohmann::json::object()}}, "/reinforcement"));
+}
+
+TEST(ReinforcementScene, ANailThroughTheFloorIsAnInputError) {
+  nlohmann::json r = {{"nails", nails(90.0)}};
+  r["nails"]["positions_along_m"] = {0.02};  // near the toe the slope is 6 mm deep
+  r["nails"].erase("count");
+  EXPECT_THROW(Built(r, "box2d"), InputError);
+}
+
+TEST(ReinforcementTilt, TapeStripsRaiseTheFailureAngleOfTheTestWedge) {
+  // The paper's C1 against B1: +3 deg (27-29 against 24-26.5). Same packing, Box2D.
+  test::TempDir dir("reinforce-tilt");
+  nlohmann::json plain = wedge(), taped = wedge();
+  taped["reinforcement"] = {{"tape", tape()}};
+  auto angle = [&](const nlohmann::json& j, const std::string& name) {
+    const Scene scene = load_scene(test::write_scene(dir, j, name));
+    PackingReport r;
+    const Packing p = prepare_packing(scene, [&] { return make_deposition_engine(scene); }, dir.file("cache"), r);
+    auto engine = make_engine("box2d", scene);
+    const TiltResult t = run_tilt_test(scene, *engine, p, {});
+    EXPECT_TRUE(t.failure_angle_deg.has_value());
+    return t.failure_angle_deg.value_or(0.0);
+  };
+  const double bare = angle(plain, "plain.json"), with_tape = angle(taped, "taped.json");
+  EXPECT_GT(with_tape, bare + 1.0) << "plain " << bare << " deg, taped " << with_tape << " deg";
+}
+
+}  // namespace
+}  // namespace tiltbox
