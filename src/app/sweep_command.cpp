@@ -64,7 +64,7 @@ Sweep read_sweep(const std::string& file) {
   std::vector<std::pair<std::string, std::string>> scenes;  // (file, name)
   for (JsonReader s : r.at("scenes").as_array(1)) {
     fs::path p = s.as_string();
-    if (p.is_relative()) p = base / p;
+    if (p.is_relative()) p = (base / p).lexically_normal();
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) s.fail("scene file " + p.string() + " does not exist");
     scenes.emplace_back(p.string(), load_scene(p.string()).name);
@@ -128,7 +128,10 @@ Sweep read_sweep(const std::string& file) {
           run.seed = seed;
           run.parameters = params;
           run.label = scene_name + "-" + engine + "-seed" + std::to_string(seed);
-          for (const auto& [pointer, value] : params) run.label.append("-").append(last_token(pointer)).append("=").append(value);
+          for (const auto& [pointer, value] : params) {
+            const nlohmann::json v = nlohmann::json::parse(value);  // a string names itself without its quotes
+            run.label.append("-").append(last_token(pointer)).append("=").append(v.is_string() ? v.get<std::string>() : value);
+          }
           run.label = sanitize(run.label);
           std::vector<SceneOverride> overrides{SceneOverride::parse("/packing/seed=" + std::to_string(seed))};
           run.run_arguments = {"run", scene_file, "--engine", engine, "--out", (fs::path(sweep.out_dir) / run.label).string(),

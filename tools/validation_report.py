@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""docs/validation.md from a validation sweep (tools/validate): per case, engine and
+material preset, the failure angle's mean and range over packing seeds against the
+experiment and the paper's DEM, the failure mode and depth, and the run time; then the
+ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2).
+
+    tools/validation_report.py runs/validation docs/validation.md
+"""
+import csv
+import json
+import pathlib
+import statistics
+import sys
+
+CASES = ["A1", "A2", "B1", "B2", "C1", "C2", "D1", "D2"]
+PAPER_DEM = {"A1": 25.0, "A2": 30.0}
+EXPERIMENT_FAILURE = {
+    "A1": "shallow plane, 3 cm", "A2": "circular arc, up to 10 cm", "B1": "shallow plane",
+    "B2": "circular arc, up to 10 cm", "C1": "plane from the toe, 2-3 cm", "C2": "taped cover slides first",
+    "D1": "", "D2": "",
+}
+
+
+def main():
+    folder, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
+    command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "tools/validate"
+    commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
+    groups = {}
+    for r in rows:
+        preset = r.get("/material", "").strip('"')
+        groups.setdefault((r["scene"], r["engine"], preset), []).append(r)
+    lines = ["# Validation: every case against the experiments", "",
+             f"Made by `{command}` at commit `{commit}` (a resumable `tiltbox sweep`, runs/validation/).",
+             "Failure angle = slope-surface inclination when the watched surface rods' mean displacement",
+             "passes 1 mm. `rods-paper` is exactly the paper's model, `rods-calibrated` adds rolling",
+             "resistance fitted only to the direct shear test (docs/calibration.md). The dem engine runs at",
+             "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
+             "allows 1 deg either side of it (issue 7's criterion).", "",
+             "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape, max depth) | experiment's failure | median wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    means = {}
+    for case in CASES:
+        for key in sorted(k for k in groups if k[0] == case):
+            g = groups[key]
+            done = [r for r in g if r["status"] == "completed" and r["failure_angle_deg"]]
+            angles = [float(r["failure_angle_deg"]) for r in done]
+            exp = (float(g[0]["experiment_low_deg"]), float(g[0]["experiment_high_deg"])) if g[0]["experiment_low_deg"] else None
+            mean = statistics.mean(angles) if angles else None
+            means[key] = mean
+            inside = "" if mean is None or exp is None else ("yes" if exp[0] <= mean <= exp[1] else "no")
+            near = "" if mean is None or exp is None else ("yes" if exp[0] - 1 <= mean <= exp[1] + 1 else "no")
+            shapes = sorted({r["slip_shape"] for r in done if r["slip_shape"]})
+            depth = max((float(r["slip_max_depth_m"]) for r in done if r["slip_max_depth_m"]), default=None)
+            walls = [float(r["wall_time_s"]) for r in done if r["wall_time_s"]]
+            lines.append(
+                f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
+                f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "
+                f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(case, '')} | {inside} | {near} | "
+                f"{', '.join(shapes)}{'' if depth is None else f', {100 * depth:.1f} cm'} | {EXPERIMENT_FAILURE[case]} | "
+                f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
+    lines += ["", "## Ordering of the stabilized cases", "",
+              "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
+    for engine in ("box2d", "dem"):
+        for preset in ("rods-paper", "rods-calibrated"):
+            m = {c: means.get((c, engine, preset)) for c in ("B1", "C1", "D1", "D2", "C2")}
+            if any(v is None for v in m.values()):
+                missing = [c for c, v in m.items() if v is None]
+                lines.append(f"- {engine}, {preset}: not all run yet (missing {', '.join(missing)}).")
+                continue
+            holds = m["B1"] < min(m["C1"], m["D1"]) and max(m["C1"], m["D1"]) < min(m["D2"], m["C2"])
+            order = " < ".join(f"{c} {v:.2f}" for c, v in sorted(m.items(), key=lambda kv: kv[1]))
+            lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}.")
+    if not rows:
+        lines += ["", "No run of the validation sweep has finished yet."]
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
