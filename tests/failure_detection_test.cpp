@@ -66,5 +66,28 @@ TEST(FailureDetector, MeasuresDisplacementSinceTiltStartAndKeepsRemovedDiscs) {
   EXPECT_NEAR(det.measure(now), 0.0025, 1e-15);
 }
 
+TEST(FailureDetection, RunAwayIgnoresSteadyCreepAndFindsTheOnsetOfSliding) {
+  // Records every 0.02 deg: 1 mm per degree of creep throughout, and from 20 deg on a
+  // slide at 10 mm per degree on top of it.
+  std::vector<double> x, creep, slide;
+  for (int k = 0; k <= 1500; ++k) {
+    const double a = 0.02 * k;
+    x.push_back(a);
+    creep.push_back(0.001 * a);
+    slide.push_back(0.001 * a + (a > 20.0 ? 0.01 * (a - 20.0) : 0.0));
+  }
+  // A 1 mm threshold is reached by creep alone at 1 deg; run-away at 5 mm/deg never.
+  EXPECT_NEAR(first_crossing(x, creep, 0.001).value(), 1.0, 1e-9);
+  EXPECT_FALSE(first_runaway(x, creep, 0.005, 0.2).has_value());
+  // The slide: over a 0.2 deg window the growth passes 5 mm/deg once 20 + 0.2 (5 - 1) / 10
+  // = 20.08 deg is behind the window's end (the next record, 20.08 or 20.10).
+  const double onset = first_runaway(x, slide, 0.005, 0.2).value();
+  EXPECT_GE(onset, 20.08 - 1e-9);
+  EXPECT_LE(onset, 20.10 + 1e-9);
+  // Too few samples or no growth: nothing.
+  EXPECT_FALSE(first_runaway({1.0}, {0.0}, 0.005, 0.2).has_value());
+  EXPECT_FALSE(first_runaway({}, {}, 0.005, 0.2).has_value());
+}
+
 }  // namespace
 }  // namespace tiltbox

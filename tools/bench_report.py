@@ -11,6 +11,31 @@ import statistics
 import sys
 
 TOLERANCE_DEG = 0.5  # issue 8: the default is the fastest setting within this of the reference
+RUNAWAY_M_PER_DEG, RUNAWAY_WINDOW_DEG = 0.005, 0.2  # FailureSpec's defaults (src/core/scene.h)
+
+
+def first_runaway(x, y, rate, window):
+    """The same rule as first_runaway in src/core/failure_detector.cpp."""
+    j = 0
+    for i in range(1, min(len(x), len(y))):
+        while j + 1 < i and x[j] < x[i] - window:
+            j += 1
+        if x[i] > x[j] and (y[i] - y[j]) / (x[i] - x[j]) >= rate:
+            return x[i]
+    return None
+
+
+def runaway_angle(result, folder):
+    """result.json's run-away angle, or (runs made before it was reported) from series.csv."""
+    if "runaway_angle_deg" in result:
+        return result["runaway_angle_deg"]
+    series = folder / "series.csv"
+    if not series.exists():
+        return None
+    import csv
+    rows = list(csv.DictReader(open(series)))
+    return first_runaway([float(r["slope_angle_deg"]) for r in rows],
+                         [float(r["watched_displacement_m"]) for r in rows], RUNAWAY_M_PER_DEG, RUNAWAY_WINDOW_DEG)
 
 
 def load_study(folder):
@@ -20,6 +45,7 @@ def load_study(folder):
         r = json.loads(result.read_text())
         if r.get("status") != "completed":
             continue
+        r["_runaway"] = runaway_angle(r, result.parent)
         runs.setdefault(setting, {})[seed] = r
     return runs
 
@@ -38,6 +64,8 @@ def summarize(runs):
         steps = [r["steps"] for r in by_seed.values()]
         paired = [angles[s] - ref[s]["failure_angle_deg"] for s in angles
                   if s in ref and ref[s].get("failure_angle_deg") is not None]
+        runaway = {s: r["_runaway"] for s, r in by_seed.items() if r.get("_runaway") is not None}
+        paired_runaway = [runaway[s] - ref[s]["_runaway"] for s in runaway if s in ref and ref[s].get("_runaway") is not None]
         rows.append({
             "setting": setting,
             "overrides": overrides_of(by_seed),
@@ -48,6 +76,9 @@ def summarize(runs):
             "mean_abs": statistics.mean(abs(d) for d in paired) if paired else None,
             "max_abs": max(abs(d) for d in paired) if paired else None,
             "paired_seeds": len(paired),
+            "runaway": runaway,
+            "runaway_mean_abs": statistics.mean(abs(d) for d in paired_runaway) if paired_runaway else None,
+            "runaway_bias": statistics.mean(paired_runaway) if paired_runaway else None,
             "wall": statistics.median(walls),
             "ms_per_step": 1000.0 * statistics.median(w / s for w, s in zip(walls, steps)),
             "experiment": by_seed[min(by_seed)]["reference"].get("experiment_deg"),
@@ -107,7 +138,9 @@ def main():
              "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Wall",
              "times are medians over the seeds, measured with two runs sharing the machine's two cores",
              "(and sometimes a build): compare them within a study, not with other pages.",
-             f"The chosen default is the fastest setting whose mean |error| stays within {TOLERANCE_DEG} deg.", ""]
+             f"The chosen default is the fastest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
+             "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
+             f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         runs = load_study(folder)
         if not runs:
@@ -122,14 +155,16 @@ def main():
             lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
         if "ref" not in runs:
             lines += ["The reference setting has not completed yet: no errors below.", ""]
-        lines += ["| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs ref | mean abs err | max abs err | median wall (s) | ms/step |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+        lines += ["| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs ref | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | ms/step |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         front = pareto(rows)
         for r in rows:
             per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
             mark = " (Pareto)" if r["setting"] in front else ""
+            per_seed_runaway = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["runaway"].items()))
             lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
-                         f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {r['wall']:.0f} | {r['ms_per_step']:.1f} |")
+                         f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
+                         f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {r['ms_per_step']:.1f} |")
         ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
               and r["paired_seeds"] == len(runs.get("ref", {}))]
         lines.append("")

@@ -155,7 +155,9 @@ int run(const RunArgs& args) {
                              {"statistic", to_string(scene.failure.statistic)},
                              {"watch_depth_m", scene.failure.watch_depth_m > 0 ? scene.failure.watch_depth_m
                                                                                : scene.largest_diameter()},
-                             {"window_m", {scene.failure.window_start_m, scene.failure.window_end_m}}}},
+                             {"window_m", {scene.failure.window_start_m, scene.failure.window_end_m}},
+                             {"runaway_m_per_deg", scene.failure.runaway_m_per_deg},
+                             {"runaway_window_deg", scene.failure.runaway_window_deg}}},
                            {"tilt",
                             {{"initial_box_angle_deg", scene.tilt.initial_box_angle_deg},
                              {"rate_deg_per_s", scene.tilt.rate_deg_per_s},

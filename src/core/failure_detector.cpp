@@ -68,4 +68,14 @@ std::optional<double> first_crossing(const std::vector<double>& x, const std::ve
   return std::nullopt;
 }
 
+std::optional<double> first_runaway(const std::vector<double>& x, const std::vector<double>& y, double rate,
+                                    double window) {
+  std::size_t j = 0;
+  for (std::size_t i = 1; i < x.size() && i < y.size(); ++i) {
+    while (j + 1 < i && x[j] < x[i] - window) ++j;
+    if (x[i] > x[j] && (y[i] - y[j]) / (x[i] - x[j]) >= rate) return x[i];
+  }
+  return std::nullopt;
+}
+
 }  // namespace tiltbox

@@ -45,4 +45,10 @@ double displacement_statistic(FailureSpec::Statistic s, const std::vector<double
 /// First x at which y reaches `threshold`, interpolated linearly between samples.
 std::optional<double> first_crossing(const std::vector<double>& x, const std::vector<double>& y, double threshold);
 
+/// First x at which y has grown by at least `rate` per unit x over the last `window` of x:
+/// (y[i] - y[j]) / (x[i] - x[j]) >= rate, j the first sample with x[j] >= x[i] - window
+/// (and j < i). Samples in increasing x.
+std::optional<double> first_runaway(const std::vector<double>& x, const std::vector<double>& y, double rate,
+                                    double window);
+
 }  // namespace tiltbox

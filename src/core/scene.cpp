@@ -121,6 +121,8 @@ FailureSpec read_failure(JsonReader r, double surface_length) {
                                    : FailureSpec::Statistic::Max;
   f.stop_after_deg = r.number_or("stop_after_deg", f.stop_after_deg, Range::closed(0.0, 90.0));
   f.slip_threshold_m = r.number_or("slip_threshold_m", f.slip_threshold_m, Range::open_closed(0.0, 1.0));
+  f.runaway_m_per_deg = r.number_or("runaway_m_per_deg", f.runaway_m_per_deg, Range::open_closed(0.0, 1.0));
+  f.runaway_window_deg = r.number_or("runaway_window_deg", f.runaway_window_deg, Range::open_closed(0.0, 10.0));
   if (auto extra = r.find("extra_thresholds_m")) {
     f.extra_thresholds_m.clear();
     for (auto& v : extra->as_array(0, 16)) f.extra_thresholds_m.push_back(v.as_number(Range::open_closed(0.0, 1.0)));

@@ -72,6 +72,12 @@ struct FailureSpec {
   double stop_after_deg = 1.0;      ///< keep tilting this far past failure
   double slip_threshold_m = 0.002;  ///< a disc moved more than this at the end is in the slide (slip_surface.h)
   std::vector<double> extra_thresholds_m = {0.0005, 0.002, 0.005};  ///< reported for sensitivity
+  /// The run-away angle, reported beside the failure angle: where the statistic first grows
+  /// faster than `runaway_m_per_deg` per degree of tilt over the last `runaway_window_deg`.
+  /// A displacement threshold also counts the slow creep before failure, which grows with
+  /// the time a test takes; the onset of run-away sliding does not (docs/failure-criteria.md).
+  double runaway_m_per_deg = 0.005;
+  double runaway_window_deg = 0.2;
 };
 
 struct OutputSpec {

@@ -107,6 +107,7 @@ nlohmann::json TiltResult::to_json() const {
   auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   return {{"failure_angle_deg", opt(failure_angle_deg)},
           {"failure_box_angle_deg", opt(failure_box_angle_deg)},
+          {"runaway_angle_deg", opt(runaway_angle_deg)},
           {"initial_slope_deg", initial_slope_deg},
           {"nominal_slope_deg", nominal_slope_deg},
           {"void_ratio", void_ratio_at_start},
@@ -414,6 +415,8 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
   thresholds.insert(thresholds.end(), scene.failure.extra_thresholds_m.begin(), scene.failure.extra_thresholds_m.end());
   std::sort(thresholds.begin(), thresholds.end());
   for (double t : thresholds) result.failure_angle_by_threshold.emplace_back(t, first_crossing(st.angles, st.statistics, t));
+  result.runaway_angle_deg =
+      first_runaway(st.angles, st.statistics, scene.failure.runaway_m_per_deg, scene.failure.runaway_window_deg);
 
   result.removed = st.removed.size();
   result.contacts_at_end = contact_statistics(*engine, snap);

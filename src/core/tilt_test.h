@@ -47,6 +47,7 @@ ContactStatistics contact_statistics(const Engine& engine, const DiscSnapshot& d
 struct TiltResult {
   std::optional<double> failure_angle_deg;      ///< slope inclination at failure
   std::optional<double> failure_box_angle_deg;
+  std::optional<double> runaway_angle_deg;      ///< slope inclination at run-away (FailureSpec)
   double initial_slope_deg = 0.0;               ///< fitted on the settled surface
   double nominal_slope_deg = 0.0;
   double void_ratio_at_start = 0.0;
