@@ -147,10 +147,14 @@ def main():
             continue
         rows = summarize(runs)
         studies[folder.name] = rows
-        command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "?"
-        commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
+        commands = []
+        if (folder / "command.txt").exists():  # the first form: one invocation, its commit apart
+            commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
+            commands.append(f"{(folder / 'command.txt').read_text().strip()}  # at commit {commit}")
+        if (folder / "commands.txt").exists():
+            commands += [c for c in (folder / "commands.txt").read_text().splitlines() if c.strip()]
         exp = rows[0]["experiment"]
-        lines += [f"## {folder.name}", "", f"`{command}` at commit `{commit}`.", ""]
+        lines += [f"## {folder.name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
         if exp:
             lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
         if "ref" not in runs:
