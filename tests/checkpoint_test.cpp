@@ -65,35 +65,42 @@ void expect_same_run(const TiltResult& a, const TiltResult& b, const DiscSnapsho
 
 class Checkpoints : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(Checkpoints, ResumingFromAMidRunCheckpointEndsBitwiseAsTheUninterruptedRun) {
+TEST_P(Checkpoints, ResumingFromASettlingOrATiltingCheckpointEndsBitwiseAsTheUninterruptedRun) {
   Fixture f;
   const std::string engine = GetParam();
   const EngineMaker make = [&] { return make_engine(engine, f.scene); };
   CheckpointPlan plan;
-  plan.every_deg = 1.0;
+  plan.every_deg = 1.0;  // at 4 deg/s: every 0.25 s, so once in the 0.5 s of settling
   plan.file = f.dir.file("checkpoint.bin");
   plan.identity = "test run";
-  // Keep a copy of the second checkpoint: the run goes on and overwrites the file.
-  std::string second;
+  // Keep copies: the run goes on and overwrites the file. Checkpoint 1 falls in the
+  // settling, checkpoint 3 after 2 deg of tilt.
+  std::string settling, tilting;
   TiltHooks hooks;
   hooks.status = [&](const std::string& s) {
-    if (s == "checkpoint 2 written") second = read_bytes(plan.file);
+    if (s == "checkpoint 1 written") settling = read_bytes(plan.file);
+    if (s == "checkpoint 3 written") tilting = read_bytes(plan.file);
   };
-  DiscSnapshot end_whole, end_resumed;
+  DiscSnapshot end_whole;
   const TiltResult whole = run_tilt_test(f.scene, make, f.packing, hooks, plan, &end_whole);
-  ASSERT_FALSE(second.empty()) << "the run wrote fewer than two checkpoints";
-  EXPECT_GE(whole.checkpoints_written, 2u);
+  ASSERT_FALSE(settling.empty());
+  ASSERT_FALSE(tilting.empty()) << "the run wrote fewer than three checkpoints";
+  EXPECT_TRUE(decode_checkpoint(settling, "1").state.settling);
+  EXPECT_FALSE(decode_checkpoint(tilting, "3").state.settling);
 
-  CheckpointPlan resume = plan;
-  resume.resume = CheckpointPlan::Source{second, "second checkpoint"};
-  const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, {}, resume, &end_resumed);
-  ASSERT_TRUE(resumed.resumed_at_record.has_value());
-  EXPECT_EQ(*resumed.resumed_at_record,
-            static_cast<std::size_t>(std::llround(2.0 / f.scene.output.record_every_deg)));
-  expect_same_run(whole, resumed, end_whole, end_resumed);
-  EXPECT_EQ(resumed.checkpoints_written, whole.checkpoints_written);
-  EXPECT_EQ(resumed.particles, whole.particles);
-  EXPECT_EQ(resumed.initial_slope_deg, whole.initial_slope_deg);
+  for (const auto& [bytes, records] : {std::pair{settling, std::size_t{0}},
+                                       std::pair{tilting, static_cast<std::size_t>(std::llround(2.0 / f.scene.output.record_every_deg))}}) {
+    CheckpointPlan resume = plan;
+    resume.resume = CheckpointPlan::Source{bytes, "a checkpoint"};
+    DiscSnapshot end_resumed;
+    const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, {}, resume, &end_resumed);
+    ASSERT_TRUE(resumed.resumed_at_record.has_value());
+    EXPECT_EQ(*resumed.resumed_at_record, records);
+    expect_same_run(whole, resumed, end_whole, end_resumed);
+    EXPECT_EQ(resumed.checkpoints_written, whole.checkpoints_written);
+    EXPECT_EQ(resumed.particles, whole.particles);
+    EXPECT_EQ(resumed.initial_slope_deg, whole.initial_slope_deg);
+  }
 }
 
 TEST_P(Checkpoints, ACheckpointOfAnotherRunOrOfAnotherPackingIsRefused) {

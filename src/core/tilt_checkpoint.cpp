@@ -7,7 +7,7 @@ namespace {
 
 // The format's name and version; a file without it is not a tiltbox checkpoint, and one
 // of another version is refused rather than misread.
-constexpr char kMagic[] = "tiltbox-checkpoint-1";
+constexpr char kMagic[] = "tiltbox-checkpoint-2";
 
 void put_snapshot(BinaryWriter& out, const DiscSnapshot& s) {
   out.put_vector(s.position);
@@ -52,6 +52,8 @@ std::string encode_checkpoint(const std::string& identity, const Packing& packin
   out.put_vector(packing.centre);
   out.put_vector(packing.radius);
 
+  out.put(static_cast<std::uint8_t>(s.settling));
+  out.put(s.settle_done);
   out.put(s.initial_slope_deg);
   out.put(s.nominal_slope_deg);
   out.put(s.void_ratio_at_start);
@@ -93,6 +95,8 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source
   if (c.packing.centre.size() != c.packing.radius.size()) in.fail("a packing with unequal arrays");
 
   TiltState& s = c.state;
+  s.settling = in.get<std::uint8_t>() != 0;
+  s.settle_done = in.get<std::uint64_t>();
   s.initial_slope_deg = in.get<double>();
   s.nominal_slope_deg = in.get<double>();
   s.void_ratio_at_start = in.get<double>();
@@ -125,6 +129,7 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source
   check_ids(in, s.removed, n, "removed");
   if (s.watched_displacement.size() != s.watched.size()) in.fail("a displacement per watched disc missing");
   if (s.angles.size() != s.statistics.size()) in.fail("records of unequal length");
+  if (s.settle_done > s.settle_steps) in.fail("more settling done than the run has");
   return c;
 }
 

@@ -21,6 +21,9 @@ struct TiltStartStatistics {
 };
 
 struct TiltState {
+  // Settling (before tilting): steps done of settle_steps.
+  bool settling = false;
+  std::uint64_t settle_done = 0;
   // Fixed when tilting begins.
   double initial_slope_deg = 0.0;
   double nominal_slope_deg = 0.0;

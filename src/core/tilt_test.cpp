@@ -224,8 +224,32 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
     for (int id : remove_lost_discs(*engine, s, scene)) st.removed.push_back(id);
   };
 
+  // Checkpoints fall on records while tilting and, while settling, as often in simulated
+  // time (every_deg / rate), so where they fall depends on the scene alone, never on the
+  // wall clock.
+  const auto record_every = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(scene.output.record_every_deg / schedule.rate() / dt)));
+  const auto checkpoint_every_records =
+      plan.every_deg > 0.0
+          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(plan.every_deg / scene.output.record_every_deg)))
+          : 0;
+  const std::uint64_t checkpoint_every_settle_steps = checkpoint_every_records * record_every;
+  double wall_before = 0.0;
+  auto wall_now = [&] {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  auto write_checkpoint = [&] {
+    st.wall_time_s = wall_now();
+    ++st.checkpoints_written;
+    const std::string bytes = encode_checkpoint(plan.identity, packing, st, *engine);
+    write_file_atomically(plan.file, bytes);
+    // Continue exactly as a run resumed from this file would.
+    engine.rebuild(scene, packing, decode_checkpoint(bytes, plan.file), plan.file);
+    if (hooks.status) hooks.status("checkpoint " + std::to_string(st.checkpoints_written) + " written");
+  };
+
   if (plan.resume) {
-    // Continue from a checkpoint: the settling and the start of tilting are in its state.
+    // Continue from a checkpoint: what was settled and tilted before is in its state.
     const Checkpoint c = decode_checkpoint(plan.resume->bytes, plan.resume->source);
     if (c.identity != plan.identity) {
       throw InputError(plan.resume->source, "", "belongs to another run (scene, overrides, engine or settings differ)");
@@ -235,8 +259,13 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
     }
     result.reinforcement = engine.rebuild(scene, packing, c, plan.resume->source).to_json();
     st = c.state;
+    wall_before = st.wall_time_s;
     result.resumed_at_record = st.angles.size();
     engine->snapshot(snap);
+    if (hooks.status) {
+      hooks.status(st.settling ? "resumed settling at step " + std::to_string(st.settle_done)
+                               : "resumed tilting at record " + std::to_string(st.angles.size()));
+    }
   } else {
     const ReinforcementReport reinforcement = build_tilt_model(scene, *engine, packing);
     result.reinforcement = reinforcement.to_json();
@@ -253,8 +282,6 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
         }
       }
     }
-
-    // Settle at the initial angle: the packing was made on another engine or read from a file.
     if (hooks.status) hooks.status("settling " + std::to_string(packing.size() - st.frozen.size()) + " free discs");
     engine->snapshot(snap);
     for (std::size_t i = 0; i < snap.size(); ++i) {
@@ -262,16 +289,26 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
     }
     st.potential_scale_j *= scene.gravity * scene.box.height;
     st.settle_steps = static_cast<std::uint64_t>(std::llround(scene.tilt.settle_time_s / dt));
+    st.settling = true;
+  }
+
+  if (st.settling) {
+    // Settle at the initial angle: the packing was made on another engine or read from a file.
     const auto check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.05 / dt)));
-    for (std::uint64_t k = 0; k < st.settle_steps; ++k) {
+    while (st.settle_done < st.settle_steps) {
       engine->step();
-      if ((k + 1) % check_every == 0 || k + 1 == st.settle_steps) {
+      const std::uint64_t k = ++st.settle_done;
+      if (k % check_every == 0 || k == st.settle_steps) {
         engine->snapshot(snap);
         remove_lost(snap);
         check_energy(snap, "settling");
       }
+      if (checkpoint_every_settle_steps && k % checkpoint_every_settle_steps == 0 && k < st.settle_steps) {
+        write_checkpoint();
+      }
     }
     engine->snapshot(snap);
+    st.settling = false;
 
     // The settled surface defines the initial inclination and the watched discs.
     st.nominal_slope_deg = nominal_surface(scene).inclination_deg;
@@ -302,6 +339,7 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
       rec.steps = engine->steps_taken();
       hooks.on_frame({TiltFrame::Moment::Start, rec, *engine, snap, st.start, st.surface});
     }
+    if (hooks.status) hooks.status("tilting, watching " + std::to_string(st.watched.size()) + " surface discs");
   }
   const DiscSnapshot& start = st.start;
   FailureDetector detector(scene.failure, st.watched, start);
@@ -315,18 +353,6 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
   result.contacts_at_start = from_plain(st.contacts_at_start);
 
   // Tilt.
-  if (hooks.status) {
-    hooks.status(plan.resume ? "resumed tilting at record " + std::to_string(st.angles.size())
-                             : "tilting, watching " + std::to_string(result.watched) + " surface discs");
-  }
-  const double record_dt = scene.output.record_every_deg / schedule.rate();
-  const auto record_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(record_dt / dt)));
-  // Checkpoints fall on records, a whole number of them apart, so where they fall depends
-  // on the scene alone, never on the wall clock.
-  const auto checkpoint_every =
-      plan.every_deg > 0.0
-          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(plan.every_deg / scene.output.record_every_deg)))
-          : 0;
   double largest_threshold = scene.failure.threshold_m;
   for (double t : scene.failure.extra_thresholds_m) largest_threshold = std::max(largest_threshold, t);
   // A hold caps the box angle where the slope reaches the held inclination.
@@ -340,10 +366,6 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
                                       scene.tilt.hold_time_s
                                 : INFINITY;
   auto box_angle = [&](double t) { return std::min(schedule.box_angle_at(t), hold_box); };
-  const double wall_before = st.wall_time_s;
-  auto wall_now = [&] {
-    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  };
   while (true) {
     for (std::uint64_t k = 0; k < record_every; ++k) {
       ++st.tilt_steps;
@@ -395,15 +417,9 @@ TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, co
       result.final_box_angle_deg = rec.box_angle_deg;
       break;
     }
-    if (checkpoint_every && st.angles.size() % checkpoint_every == 0) {
+    if (checkpoint_every_records && st.angles.size() % checkpoint_every_records == 0) {
       st.watched_displacement = detector.displacements();
-      st.wall_time_s = wall_now();
-      ++st.checkpoints_written;
-      const std::string bytes = encode_checkpoint(plan.identity, packing, st, *engine);
-      write_file_atomically(plan.file, bytes);
-      // Continue exactly as a run resumed from this file would.
-      engine.rebuild(scene, packing, decode_checkpoint(bytes, plan.file), plan.file);
-      if (hooks.status) hooks.status("checkpoint " + std::to_string(st.checkpoints_written) + " written");
+      write_checkpoint();
     }
   }
 
