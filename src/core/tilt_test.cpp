@@ -198,258 +198,300 @@ class EngineSlot {
   Engine* current_ = nullptr;
 };
 
-TiltResult run(const Scene& scene, EngineSlot engine, const Packing& packing, const TiltHooks& hooks,
-               const CheckpointPlan& plan, DiscSnapshot* final_state) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  TiltResult result;
-  TiltState st;
-  const double d_max = scene.largest_diameter();
-  const double dt = engine->time_step();
-  const TiltSchedule schedule(scene.tilt);
-  DiscSnapshot snap;
+// One tilt test from its first step (or a checkpoint) to its result, phase by phase:
+// start (or resume), settle, begin tilting, tilt, finish. Everything a checkpoint must
+// carry lives in `st_`; the rest is derived from the scene.
+class TiltRun {
+ public:
+  TiltRun(const Scene& scene, EngineSlot engine, const Packing& packing, const TiltHooks& hooks,
+          const CheckpointPlan& plan)
+      : scene_(scene),
+        engine_(std::move(engine)),
+        packing_(packing),
+        hooks_(hooks),
+        plan_(plan),
+        schedule_(scene.tilt),
+        d_max_(scene.largest_diameter()),
+        dt_(engine_->time_step()),
+        record_every_(std::max<std::uint64_t>(
+            1, static_cast<std::uint64_t>(std::llround(scene.output.record_every_deg / schedule_.rate() / dt_)))),
+        // Checkpoints fall on records while tilting and, while settling, as often in
+        // simulated time (every_deg / rate): where they fall depends on the scene alone.
+        checkpoint_every_records_(plan.every_deg > 0.0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(
+                                                                                        plan.every_deg / scene.output.record_every_deg)))
+                                                       : 0) {}
 
-  auto check_energy = [&](const DiscSnapshot& s, const char* phase) {
-    // The kinetic energy can never honestly exceed the whole wedge falling the box height:
-    // beyond that the integration is unstable, in settling as in tilting.
-    const double e = kinetic_energy(s);
-    if (!std::isfinite(e) || e > st.potential_scale_j) {
+  TiltResult run(DiscSnapshot* final_state) {
+    if (plan_.resume) {
+      resume();
+    } else {
+      start();
+    }
+    if (st_.settling) {
+      settle();
+      begin_tilting();
+    }
+    tilt();
+    return finish(final_state);
+  }
+
+ private:
+  double wall_now() const {
+    return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  }
+
+  // The kinetic energy can never honestly exceed the whole wedge falling the box height:
+  // beyond that the integration is unstable, in settling as in tilting.
+  double check_energy(const char* phase) const {
+    const double e = kinetic_energy(snap_);
+    if (!std::isfinite(e) || e > st_.potential_scale_j) {
       throw SimulationError("kinetic energy " + std::to_string(e) + " J exceeds the potential energy of the whole wedge " +
-                            "falling the box height (" + std::to_string(st.potential_scale_j) + " J) at step " +
-                            std::to_string(engine->steps_taken()) + " while " + phase +
+                            "falling the box height (" + std::to_string(st_.potential_scale_j) + " J) at step " +
+                            std::to_string(engine_->steps_taken()) + " while " + phase +
                             ": the run is unstable (time step too large?)");
     }
     return e;
-  };
-  auto remove_lost = [&](const DiscSnapshot& s) {
-    for (int id : remove_lost_discs(*engine, s, scene)) st.removed.push_back(id);
-  };
+  }
 
-  // Checkpoints fall on records while tilting and, while settling, as often in simulated
-  // time (every_deg / rate), so where they fall depends on the scene alone, never on the
-  // wall clock.
-  const auto record_every = std::max<std::uint64_t>(
-      1, static_cast<std::uint64_t>(std::llround(scene.output.record_every_deg / schedule.rate() / dt)));
-  const auto checkpoint_every_records =
-      plan.every_deg > 0.0
-          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(plan.every_deg / scene.output.record_every_deg)))
-          : 0;
-  const std::uint64_t checkpoint_every_settle_steps = checkpoint_every_records * record_every;
-  double wall_before = 0.0;
-  auto wall_now = [&] {
-    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  };
-  auto write_checkpoint = [&] {
-    st.wall_time_s = wall_now();
-    ++st.checkpoints_written;
-    const std::string bytes = encode_checkpoint(plan.identity, packing, st, *engine);
-    write_file_atomically(plan.file, bytes);
+  void remove_lost() {
+    for (int id : remove_lost_discs(*engine_, snap_, scene_)) st_.removed.push_back(id);
+  }
+
+  void write_checkpoint() {
+    st_.wall_time_s = wall_now();
+    ++st_.checkpoints_written;
+    const std::string bytes = encode_checkpoint(plan_.identity, packing_, st_, *engine_);
+    write_file_atomically(plan_.file, bytes);
     // Continue exactly as a run resumed from this file would.
-    engine.rebuild(scene, packing, decode_checkpoint(bytes, plan.file), plan.file);
-    if (hooks.status) hooks.status("checkpoint " + std::to_string(st.checkpoints_written) + " written");
-  };
+    engine_.rebuild(scene_, packing_, decode_checkpoint(bytes, plan_.file), plan_.file);
+    if (hooks_.status) hooks_.status("checkpoint " + std::to_string(st_.checkpoints_written) + " written");
+  }
 
-  if (plan.resume) {
-    // Continue from a checkpoint: what was settled and tilted before is in its state.
-    const Checkpoint c = decode_checkpoint(plan.resume->bytes, plan.resume->source);
-    if (c.identity != plan.identity) {
-      throw InputError(plan.resume->source, "", "belongs to another run (scene, overrides, engine or settings differ)");
-    }
-    if (c.packing.centre != packing.centre || c.packing.radius != packing.radius) {
-      throw InputError(plan.resume->source, "", "was made from another packing than this run's");
-    }
-    result.reinforcement = engine.rebuild(scene, packing, c, plan.resume->source).to_json();
-    st = c.state;
-    wall_before = st.wall_time_s;
-    result.resumed_at_record = st.angles.size();
-    engine->snapshot(snap);
-    if (hooks.status) {
-      hooks.status(st.settling ? "resumed settling at step " + std::to_string(st.settle_done)
-                               : "resumed tilting at record " + std::to_string(st.angles.size()));
-    }
-  } else {
-    const ReinforcementReport reinforcement = build_tilt_model(scene, *engine, packing);
-    result.reinforcement = reinforcement.to_json();
-    if (scene.tilt.freeze_below_depth_m) {
-      engine->snapshot(snap);
-      std::vector<std::uint8_t> rigid(snap.size(), 0);  // a nail or a strip moves as a whole: never frozen
+  // A fresh model: build it, freeze the deep discs if asked, prepare the settling.
+  void start() {
+    const ReinforcementReport reinforcement = build_tilt_model(scene_, *engine_, packing_);
+    result_.reinforcement = reinforcement.to_json();
+    if (scene_.tilt.freeze_below_depth_m) {
+      engine_->snapshot(snap_);
+      std::vector<std::uint8_t> rigid(snap_.size(), 0);  // a nail or a strip moves as a whole: never frozen
       for (int id : reinforcement.rigid_discs) rigid[static_cast<std::size_t>(id)] = 1;
-      const SurfaceLine packed = fit_surface(snap, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
-      for (std::size_t i = 0; i < snap.size(); ++i) {
-        if (snap.active[i] && !snap.fixed[i] && !rigid[i] &&
-            packed.depth_below(snap.position[i]) > *scene.tilt.freeze_below_depth_m) {
-          engine->fix_disc(static_cast<int>(i));
-          st.frozen.push_back(static_cast<int>(i));
+      const SurfaceLine packed = fit_surface(snap_, 2.0 * d_max_, 2.0 * d_max_, scene_.box.length - 2.0 * d_max_);
+      for (std::size_t i = 0; i < snap_.size(); ++i) {
+        if (snap_.active[i] && !snap_.fixed[i] && !rigid[i] &&
+            packed.depth_below(snap_.position[i]) > *scene_.tilt.freeze_below_depth_m) {
+          engine_->fix_disc(static_cast<int>(i));
+          st_.frozen.push_back(static_cast<int>(i));
         }
       }
     }
-    if (hooks.status) hooks.status("settling " + std::to_string(packing.size() - st.frozen.size()) + " free discs");
-    engine->snapshot(snap);
-    for (std::size_t i = 0; i < snap.size(); ++i) {
-      st.potential_scale_j += (snap.active[i] && !snap.fixed[i]) ? snap.mass[i] : 0.0;
+    if (hooks_.status) hooks_.status("settling " + std::to_string(packing_.size() - st_.frozen.size()) + " free discs");
+    engine_->snapshot(snap_);
+    for (std::size_t i = 0; i < snap_.size(); ++i) {
+      st_.potential_scale_j += (snap_.active[i] && !snap_.fixed[i]) ? snap_.mass[i] : 0.0;
     }
-    st.potential_scale_j *= scene.gravity * scene.box.height;
-    st.settle_steps = static_cast<std::uint64_t>(std::llround(scene.tilt.settle_time_s / dt));
-    st.settling = true;
+    st_.potential_scale_j *= scene_.gravity * scene_.box.height;
+    st_.settle_steps = static_cast<std::uint64_t>(std::llround(scene_.tilt.settle_time_s / dt_));
+    st_.settling = true;
   }
 
-  if (st.settling) {
-    // Settle at the initial angle: the packing was made on another engine or read from a file.
-    const auto check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.05 / dt)));
-    while (st.settle_done < st.settle_steps) {
-      engine->step();
-      const std::uint64_t k = ++st.settle_done;
-      if (k % check_every == 0 || k == st.settle_steps) {
-        engine->snapshot(snap);
-        remove_lost(snap);
-        check_energy(snap, "settling");
+  // Continue from a checkpoint: what was settled and tilted before is in its state.
+  void resume() {
+    const Checkpoint c = decode_checkpoint(plan_.resume->bytes, plan_.resume->source);
+    if (c.identity != plan_.identity) {
+      throw InputError(plan_.resume->source, "", "belongs to another run (scene, overrides, engine or settings differ)");
+    }
+    if (c.packing.centre != packing_.centre || c.packing.radius != packing_.radius) {
+      throw InputError(plan_.resume->source, "", "was made from another packing than this run's");
+    }
+    result_.reinforcement = engine_.rebuild(scene_, packing_, c, plan_.resume->source).to_json();
+    st_ = c.state;
+    wall_before_ = st_.wall_time_s;
+    result_.resumed_at_record = st_.angles.size();
+    engine_->snapshot(snap_);
+    if (hooks_.status) {
+      hooks_.status(st_.settling ? "resumed settling at step " + std::to_string(st_.settle_done)
+                                 : "resumed tilting at record " + std::to_string(st_.angles.size()));
+    }
+  }
+
+  // Settle at the initial angle: the packing was made on another engine or read from a file.
+  void settle() {
+    const auto check_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.05 / dt_)));
+    const std::uint64_t checkpoint_every_steps = checkpoint_every_records_ * record_every_;
+    while (st_.settle_done < st_.settle_steps) {
+      engine_->step();
+      const std::uint64_t k = ++st_.settle_done;
+      if (k % check_every == 0 || k == st_.settle_steps) {
+        engine_->snapshot(snap_);
+        remove_lost();
+        check_energy("settling");
       }
-      if (checkpoint_every_settle_steps && k % checkpoint_every_settle_steps == 0 && k < st.settle_steps) {
+      if (checkpoint_every_steps && k % checkpoint_every_steps == 0 && k < st_.settle_steps) write_checkpoint();
+    }
+    engine_->snapshot(snap_);
+    st_.settling = false;
+  }
+
+  // The settled surface defines the initial inclination and the watched discs.
+  void begin_tilting() {
+    st_.nominal_slope_deg = nominal_surface(scene_).inclination_deg;
+    st_.surface = fit_surface(snap_, 2.0 * d_max_, 2.0 * d_max_, scene_.box.length - 2.0 * d_max_);
+    st_.initial_slope_deg = st_.surface.inclination_deg;
+    const double depth = scene_.failure.watch_depth_m > 0.0 ? scene_.failure.watch_depth_m : d_max_;
+    st_.watched =
+        select_watched_discs(snap_, st_.surface, depth, scene_.failure.window_start_m, scene_.failure.window_end_m);
+    if (st_.watched.empty()) throw SimulationError("no disc lies in the failure window near the surface");
+    st_.watched_displacement.assign(st_.watched.size(), 0.0);
+    st_.particles = count_active(snap_);
+    st_.contacts_at_start = plain(contact_statistics(*engine_, snap_));
+    st_.start = snap_;
+    Packing slope = packing_from(snap_);
+    for (int id : st_.frozen) {  // frozen discs are still part of the slope
+      slope.centre.push_back(snap_.position[static_cast<std::size_t>(id)]);
+      slope.radius.push_back(snap_.radius[static_cast<std::size_t>(id)]);
+    }
+    const double phi = measure_solid_fraction(slope, scene_.box, st_.surface, d_max_, scene_.smallest_diameter() / 6.0);
+    st_.void_ratio_at_start = phi > 0.0 ? (1.0 - phi) / phi : 0.0;
+    if (hooks_.on_frame) {
+      TiltRecord rec;
+      rec.box_angle_deg = schedule_.initial();
+      rec.slope_angle_deg = st_.initial_slope_deg + rec.box_angle_deg;
+      rec.contacts = engine_->touching_contact_count();
+      rec.active_discs = static_cast<std::size_t>(st_.particles);
+      rec.steps = engine_->steps_taken();
+      hooks_.on_frame({TiltFrame::Moment::Start, rec, *engine_, snap_, st_.start, st_.surface});
+    }
+    if (hooks_.status) hooks_.status("tilting, watching " + std::to_string(st_.watched.size()) + " surface discs");
+  }
+
+  // Rotate gravity at the scene's rate, a record every record_every_ steps, until shortly
+  // after failure, the end of a hold, or the maximum angle.
+  void tilt() {
+    FailureDetector detector(scene_.failure, st_.watched, st_.start);
+    detector.restore_displacements(st_.watched_displacement);
+    double largest_threshold = scene_.failure.threshold_m;
+    for (double t : scene_.failure.extra_thresholds_m) largest_threshold = std::max(largest_threshold, t);
+    // A hold caps the box angle where the slope reaches the held inclination.
+    const double hold_box = scene_.tilt.hold_slope_deg ? *scene_.tilt.hold_slope_deg - st_.initial_slope_deg : INFINITY;
+    if (scene_.tilt.hold_slope_deg && hold_box < schedule_.initial()) {
+      throw SimulationError("the held slope " + std::to_string(*scene_.tilt.hold_slope_deg) +
+                            " deg lies below the settled slope at the initial box angle");
+    }
+    const double hold_until = scene_.tilt.hold_slope_deg
+                                  ? std::min(schedule_.time_to_reach(std::min(hold_box, schedule_.maximum())), 1e9) +
+                                        scene_.tilt.hold_time_s
+                                  : INFINITY;
+    auto box_angle = [&](double t) { return std::min(schedule_.box_angle_at(t), hold_box); };
+    while (true) {
+      for (std::uint64_t k = 0; k < record_every_; ++k) {
+        ++st_.tilt_steps;
+        engine_->set_gravity(gravity_in_box_frame(scene_.gravity, box_angle(static_cast<double>(st_.tilt_steps) * dt_)));
+        engine_->step();
+      }
+      engine_->snapshot(snap_);
+      remove_lost();
+      TiltRecord rec;
+      rec.time_s = static_cast<double>(st_.tilt_steps) * dt_;
+      rec.box_angle_deg = box_angle(rec.time_s);
+      rec.slope_angle_deg = st_.initial_slope_deg + rec.box_angle_deg;
+      rec.watched_displacement_m = detector.measure(snap_);
+      rec.watched_max_displacement_m = detector.last_max();
+      rec.kinetic_energy_j = check_energy("tilting");
+      rec.contacts = engine_->touching_contact_count();
+      rec.active_discs = count_active(snap_);
+      rec.removed_discs = st_.removed.size();
+      rec.steps = engine_->steps_taken();
+      st_.angles.push_back(rec.slope_angle_deg);
+      st_.statistics.push_back(rec.watched_displacement_m);
+      if (hooks_.on_record) hooks_.on_record(rec);
+
+      bool failure_now = false;
+      if (!st_.failure_box_angle_deg) {
+        if (auto a = first_crossing(st_.angles, st_.statistics, scene_.failure.threshold_m)) {
+          st_.failure_box_angle_deg = *a - st_.initial_slope_deg;
+          failure_now = true;
+        }
+      }
+      // Past failure: at least stop_after_deg beyond it and beyond the largest reported
+      // threshold, so a slip that arrests (stick-slip) shows in the threshold sensitivity.
+      // A hold runs to its end whatever happens: its displacement is the result.
+      const bool past_failure = !scene_.tilt.hold_slope_deg && st_.failure_box_angle_deg &&
+                                rec.box_angle_deg >= *st_.failure_box_angle_deg + scene_.failure.stop_after_deg &&
+                                rec.watched_displacement_m >= largest_threshold;
+      const bool hold_over = rec.time_s >= hold_until;
+      if (hold_over) {
+        result_.hold_slope_deg = rec.slope_angle_deg;
+        result_.hold_displacement_m = rec.watched_displacement_m;
+      }
+      const bool last = past_failure || hold_over || rec.box_angle_deg >= schedule_.maximum();
+      if (hooks_.on_frame) {
+        const auto moment = failure_now ? TiltFrame::Moment::Failure
+                                        : (last ? TiltFrame::Moment::End : TiltFrame::Moment::Tilting);
+        hooks_.on_frame({moment, rec, *engine_, snap_, st_.start, st_.surface});
+      }
+      if (last) {
+        result_.final_box_angle_deg = rec.box_angle_deg;
+        return;
+      }
+      if (checkpoint_every_records_ && st_.angles.size() % checkpoint_every_records_ == 0) {
+        st_.watched_displacement = detector.displacements();
         write_checkpoint();
       }
     }
-    engine->snapshot(snap);
-    st.settling = false;
-
-    // The settled surface defines the initial inclination and the watched discs.
-    st.nominal_slope_deg = nominal_surface(scene).inclination_deg;
-    st.surface = fit_surface(snap, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
-    st.initial_slope_deg = st.surface.inclination_deg;
-    const double depth = scene.failure.watch_depth_m > 0.0 ? scene.failure.watch_depth_m : d_max;
-    st.watched = select_watched_discs(snap, st.surface, depth, scene.failure.window_start_m, scene.failure.window_end_m);
-    if (st.watched.empty()) throw SimulationError("no disc lies in the failure window near the surface");
-    st.watched_displacement.assign(st.watched.size(), 0.0);
-    st.particles = count_active(snap);
-    st.contacts_at_start = plain(contact_statistics(*engine, snap));
-    st.start = snap;
-    {
-      Packing slope = packing_from(snap);
-      for (int id : st.frozen) {
-        slope.centre.push_back(snap.position[static_cast<std::size_t>(id)]);
-        slope.radius.push_back(snap.radius[static_cast<std::size_t>(id)]);
-      }
-      const double phi = measure_solid_fraction(slope, scene.box, st.surface, d_max, scene.smallest_diameter() / 6.0);
-      st.void_ratio_at_start = phi > 0.0 ? (1.0 - phi) / phi : 0.0;
-    }
-    if (hooks.on_frame) {
-      TiltRecord rec;
-      rec.box_angle_deg = schedule.initial();
-      rec.slope_angle_deg = st.initial_slope_deg + rec.box_angle_deg;
-      rec.contacts = engine->touching_contact_count();
-      rec.active_discs = static_cast<std::size_t>(st.particles);
-      rec.steps = engine->steps_taken();
-      hooks.on_frame({TiltFrame::Moment::Start, rec, *engine, snap, st.start, st.surface});
-    }
-    if (hooks.status) hooks.status("tilting, watching " + std::to_string(st.watched.size()) + " surface discs");
-  }
-  const DiscSnapshot& start = st.start;
-  FailureDetector detector(scene.failure, st.watched, start);
-  detector.restore_displacements(st.watched_displacement);
-  result.initial_slope_deg = st.initial_slope_deg;
-  result.nominal_slope_deg = st.nominal_slope_deg;
-  result.void_ratio_at_start = st.void_ratio_at_start;
-  result.particles = static_cast<std::size_t>(st.particles);
-  result.watched = st.watched.size();
-  result.frozen = st.frozen.size();
-  result.contacts_at_start = from_plain(st.contacts_at_start);
-
-  // Tilt.
-  double largest_threshold = scene.failure.threshold_m;
-  for (double t : scene.failure.extra_thresholds_m) largest_threshold = std::max(largest_threshold, t);
-  // A hold caps the box angle where the slope reaches the held inclination.
-  const double hold_box = scene.tilt.hold_slope_deg ? *scene.tilt.hold_slope_deg - st.initial_slope_deg : INFINITY;
-  if (scene.tilt.hold_slope_deg && hold_box < schedule.initial()) {
-    throw SimulationError("the held slope " + std::to_string(*scene.tilt.hold_slope_deg) +
-                          " deg lies below the settled slope at the initial box angle");
-  }
-  const double hold_until = scene.tilt.hold_slope_deg
-                                ? std::min(schedule.time_to_reach(std::min(hold_box, schedule.maximum())), 1e9) +
-                                      scene.tilt.hold_time_s
-                                : INFINITY;
-  auto box_angle = [&](double t) { return std::min(schedule.box_angle_at(t), hold_box); };
-  while (true) {
-    for (std::uint64_t k = 0; k < record_every; ++k) {
-      ++st.tilt_steps;
-      engine->set_gravity(gravity_in_box_frame(scene.gravity, box_angle(static_cast<double>(st.tilt_steps) * dt)));
-      engine->step();
-    }
-    engine->snapshot(snap);
-    remove_lost(snap);
-    TiltRecord rec;
-    rec.time_s = static_cast<double>(st.tilt_steps) * dt;
-    rec.box_angle_deg = box_angle(rec.time_s);
-    rec.slope_angle_deg = st.initial_slope_deg + rec.box_angle_deg;
-    rec.watched_displacement_m = detector.measure(snap);
-    rec.watched_max_displacement_m = detector.last_max();
-    rec.kinetic_energy_j = check_energy(snap, "tilting");
-    rec.contacts = engine->touching_contact_count();
-    rec.active_discs = count_active(snap);
-    rec.removed_discs = st.removed.size();
-    rec.steps = engine->steps_taken();
-    st.angles.push_back(rec.slope_angle_deg);
-    st.statistics.push_back(rec.watched_displacement_m);
-    if (hooks.on_record) hooks.on_record(rec);
-
-    bool failure_now = false;
-    if (!st.failure_box_angle_deg) {
-      if (auto a = first_crossing(st.angles, st.statistics, scene.failure.threshold_m)) {
-        st.failure_box_angle_deg = *a - st.initial_slope_deg;
-        failure_now = true;
-      }
-    }
-    // Past failure: at least stop_after_deg beyond it and beyond the largest reported
-    // threshold, so a slip that arrests (stick-slip) shows in the threshold sensitivity.
-    // A hold runs to its end whatever happens: its displacement is the result.
-    const bool past_failure = !scene.tilt.hold_slope_deg && st.failure_box_angle_deg &&
-                              rec.box_angle_deg >= *st.failure_box_angle_deg + scene.failure.stop_after_deg &&
-                              rec.watched_displacement_m >= largest_threshold;
-    const bool hold_over = rec.time_s >= hold_until;
-    if (hold_over) {
-      result.hold_slope_deg = rec.slope_angle_deg;
-      result.hold_displacement_m = rec.watched_displacement_m;
-    }
-    const bool last = past_failure || hold_over || rec.box_angle_deg >= schedule.maximum();
-    if (hooks.on_frame) {
-      const auto moment = failure_now ? TiltFrame::Moment::Failure
-                                      : (last ? TiltFrame::Moment::End : TiltFrame::Moment::Tilting);
-      hooks.on_frame({moment, rec, *engine, snap, start, st.surface});
-    }
-    if (last) {
-      result.final_box_angle_deg = rec.box_angle_deg;
-      break;
-    }
-    if (checkpoint_every_records && st.angles.size() % checkpoint_every_records == 0) {
-      st.watched_displacement = detector.displacements();
-      write_checkpoint();
-    }
   }
 
-  if (st.failure_box_angle_deg) {
-    result.failure_box_angle_deg = st.failure_box_angle_deg;
-    result.failure_angle_deg = st.initial_slope_deg + *st.failure_box_angle_deg;
+  TiltResult finish(DiscSnapshot* final_state) {
+    TiltResult& r = result_;
+    r.initial_slope_deg = st_.initial_slope_deg;
+    r.nominal_slope_deg = st_.nominal_slope_deg;
+    r.void_ratio_at_start = st_.void_ratio_at_start;
+    r.particles = static_cast<std::size_t>(st_.particles);
+    r.watched = st_.watched.size();
+    r.frozen = st_.frozen.size();
+    r.contacts_at_start = from_plain(st_.contacts_at_start);
+    if (st_.failure_box_angle_deg) {
+      r.failure_box_angle_deg = st_.failure_box_angle_deg;
+      r.failure_angle_deg = st_.initial_slope_deg + *st_.failure_box_angle_deg;
+    }
+    std::vector<double> thresholds{scene_.failure.threshold_m};
+    thresholds.insert(thresholds.end(), scene_.failure.extra_thresholds_m.begin(), scene_.failure.extra_thresholds_m.end());
+    std::sort(thresholds.begin(), thresholds.end());
+    for (double t : thresholds) r.failure_angle_by_threshold.emplace_back(t, first_crossing(st_.angles, st_.statistics, t));
+    r.runaway_angle_deg =
+        first_runaway(st_.angles, st_.statistics, scene_.failure.runaway_m_per_deg, scene_.failure.runaway_window_deg);
+    r.removed = st_.removed.size();
+    r.contacts_at_end = contact_statistics(*engine_, snap_);
+    r.slip_surface = find_slip_surface(st_.start, snap_, st_.surface, scene_.failure.slip_threshold_m, 0.05);
+    r.steps = engine_->steps_taken();
+    r.sim_time_s = static_cast<double>(st_.settle_steps + st_.tilt_steps) * dt_;
+    r.wall_time_s = wall_now();
+    r.checkpoints_written = st_.checkpoints_written;
+    if (final_state) *final_state = snap_;
+    return r;
   }
-  std::vector<double> thresholds{scene.failure.threshold_m};
-  thresholds.insert(thresholds.end(), scene.failure.extra_thresholds_m.begin(), scene.failure.extra_thresholds_m.end());
-  std::sort(thresholds.begin(), thresholds.end());
-  for (double t : thresholds) result.failure_angle_by_threshold.emplace_back(t, first_crossing(st.angles, st.statistics, t));
-  result.runaway_angle_deg =
-      first_runaway(st.angles, st.statistics, scene.failure.runaway_m_per_deg, scene.failure.runaway_window_deg);
 
-  result.removed = st.removed.size();
-  result.contacts_at_end = contact_statistics(*engine, snap);
-  result.slip_surface = find_slip_surface(start, snap, st.surface, scene.failure.slip_threshold_m, 0.05);
-  result.steps = engine->steps_taken();
-  result.sim_time_s = static_cast<double>(st.settle_steps + st.tilt_steps) * dt;
-  result.wall_time_s = wall_now();
-  result.checkpoints_written = st.checkpoints_written;
-  if (final_state) *final_state = snap;
-  return result;
-}
+  const Scene& scene_;
+  EngineSlot engine_;
+  const Packing& packing_;
+  const TiltHooks& hooks_;
+  const CheckpointPlan& plan_;
+  const TiltSchedule schedule_;
+  const double d_max_, dt_;
+  const std::uint64_t record_every_;            ///< steps per record while tilting
+  const std::uint64_t checkpoint_every_records_;  ///< 0: no checkpoints
+  const std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
+  double wall_before_ = 0.0;  ///< wall time of the processes before a resumed one
+  TiltState st_;
+  DiscSnapshot snap_;  ///< the latest state read back from the engine
+  TiltResult result_;
+};
 
 }  // namespace
 
 TiltResult run_tilt_test(const Scene& scene, Engine& engine, const Packing& packing, const TiltHooks& hooks,
                          DiscSnapshot* final_state) {
-  return run(scene, EngineSlot(engine), packing, hooks, CheckpointPlan{}, final_state);
+  const CheckpointPlan none;
+  return TiltRun(scene, EngineSlot(engine), packing, hooks, none).run(final_state);
 }
 
 TiltResult run_tilt_test(const Scene& scene, const EngineMaker& make_engine, const Packing& packing,
@@ -457,7 +499,7 @@ TiltResult run_tilt_test(const Scene& scene, const EngineMaker& make_engine, con
   if (plan.every_deg < 0.0 || (plan.every_deg > 0.0 && plan.file.empty())) {
     throw std::invalid_argument("run_tilt_test: checkpoints need a positive interval and a file");
   }
-  return run(scene, EngineSlot(make_engine), packing, hooks, plan, final_state);
+  return TiltRun(scene, EngineSlot(make_engine), packing, hooks, plan).run(final_state);
 }
 
 }  // namespace tiltbox
