@@ -44,6 +44,22 @@ std::vector<SceneOverride> parse_overrides(const std::vector<std::string>& texts
   return out;
 }
 
+// A fingerprint of this very executable (FNV-1a of its bytes): a checkpoint resumes only on
+// the build that wrote it, the one build on which resumption is bitwise exact.
+std::string build_fingerprint() {
+  std::ifstream in("/proc/self/exe", std::ios::binary);
+  std::uint64_t h = 1469598103934665603ULL;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 std::string format_angle(const std::optional<double>& a) {
   if (!a) return "none";
   char buf[32];
@@ -180,7 +196,7 @@ int run(const RunArgs& args) {
     plan.every_deg = args.checkpoint_every_deg;
     plan.file = checkpoint_file;
     plan.identity = document.dump() + "\nengine " + engine->name() + " " + engine->settings().dump() +
-                    "\ncheckpoint every " + exact(plan.every_deg) + " deg";
+                    "\ncheckpoint every " + exact(plan.every_deg) + " deg\nbuild " + build_fingerprint();
   }
   std::size_t resumed_rows = 0;
   if (args.resume && std::filesystem::exists(checkpoint_file)) {
