@@ -7,7 +7,7 @@ namespace {
 
 // The format's name and version; a file without it is not a tiltbox checkpoint, and one
 // of another version is refused rather than misread.
-constexpr char kMagic[] = "tiltbox-checkpoint-2";
+constexpr char kMagic[] = "tiltbox-checkpoint-3";
 
 void put_snapshot(BinaryWriter& out, const DiscSnapshot& s) {
   out.put_vector(s.position);
@@ -74,6 +74,7 @@ std::string encode_checkpoint(const std::string& identity, const Packing& packin
   out.put(static_cast<std::uint8_t>(s.failure_box_angle_deg.has_value()));
   out.put(s.failure_box_angle_deg.value_or(0.0));
   out.put(s.wall_time_s);
+  out.put(s.cpu_time_s);
   out.put(s.checkpoints_written);
 
   out.put_string(engine.name());
@@ -118,6 +119,7 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source
   const double failure = in.get<double>();
   if (failed) s.failure_box_angle_deg = failure;
   s.wall_time_s = in.get<double>();
+  s.cpu_time_s = in.get<double>();
   s.checkpoints_written = in.get<std::uint64_t>();
   c.engine_name = in.get_string();
   c.engine_state = in.get_string();

@@ -43,6 +43,7 @@ struct TiltState {
   std::uint64_t tilt_steps = 0;
   std::optional<double> failure_box_angle_deg;
   double wall_time_s = 0.0;                    ///< spent before this state, all processes
+  double cpu_time_s = 0.0;                     ///< the same in CPU time (user + system, all threads)
   std::uint64_t checkpoints_written = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "core/tilt_test.h"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -43,6 +45,14 @@ std::vector<int> remove_lost_discs(Engine& engine, const DiscSnapshot& s, const 
     }
   }
   return removed;
+}
+
+// User + system CPU time of this process so far, every thread.
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 double kinetic_energy(const DiscSnapshot& s) {
@@ -122,6 +132,7 @@ nlohmann::json TiltResult::to_json() const {
           {"steps", steps},
           {"sim_time_s", sim_time_s},
           {"wall_time_s", wall_time_s},
+          {"cpu_time_s", cpu_time_s},
           {"final_box_angle_deg", final_box_angle_deg},
           {"contacts_at_start", contacts_at_start.to_json()},
           {"contacts_at_end", contacts_at_end.to_json()},
@@ -239,6 +250,7 @@ class TiltRun {
   double wall_now() const {
     return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   }
+  double cpu_now() const { return cpu_before_ + process_cpu_seconds() - cpu_start_; }
 
   // The kinetic energy can never honestly exceed the whole wedge falling the box height:
   // beyond that the integration is unstable, in settling as in tilting.
@@ -259,6 +271,7 @@ class TiltRun {
 
   void write_checkpoint() {
     st_.wall_time_s = wall_now();
+    st_.cpu_time_s = cpu_now();
     ++st_.checkpoints_written;
     const std::string bytes = encode_checkpoint(plan_.identity, packing_, st_, *engine_);
     write_file_atomically(plan_.file, bytes);
@@ -306,6 +319,7 @@ class TiltRun {
     result_.reinforcement = engine_.rebuild(scene_, packing_, c, plan_.resume->source).to_json();
     st_ = c.state;
     wall_before_ = st_.wall_time_s;
+    cpu_before_ = st_.cpu_time_s;
     result_.resumed_at_record = st_.angles.size();
     engine_->snapshot(snap_);
     if (hooks_.status) {
@@ -465,6 +479,7 @@ class TiltRun {
     r.steps = engine_->steps_taken();
     r.sim_time_s = static_cast<double>(st_.settle_steps + st_.tilt_steps) * dt_;
     r.wall_time_s = wall_now();
+    r.cpu_time_s = cpu_now();
     r.checkpoints_written = st_.checkpoints_written;
     if (final_state) *final_state = snap_;
     return r;
@@ -481,6 +496,8 @@ class TiltRun {
   const std::uint64_t checkpoint_every_records_;  ///< 0: no checkpoints
   const std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
   double wall_before_ = 0.0;  ///< wall time of the processes before a resumed one
+  const double cpu_start_ = process_cpu_seconds();
+  double cpu_before_ = 0.0;
   TiltState st_;
   DiscSnapshot snap_;  ///< the latest state read back from the engine
   TiltResult result_;

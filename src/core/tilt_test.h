@@ -62,6 +62,9 @@ struct TiltResult {
   std::uint64_t steps = 0;
   double sim_time_s = 0.0;                      ///< settling + tilting
   double wall_time_s = 0.0;
+  /// CPU time (user + system, every thread) of the same span: other jobs on a shared
+  /// machine stretch the wall time, far less the CPU time.
+  double cpu_time_s = 0.0;
   double final_box_angle_deg = 0.0;
   ContactStatistics contacts_at_start;          ///< when tilting begins
   ContactStatistics contacts_at_end;            ///< when the run stops
