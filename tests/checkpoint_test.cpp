@@ -252,6 +252,7 @@ TEST(Reproducibility, TheSameRunTwiceGivesBitwiseTheSameResultNumbers) {
     nlohmann::json b = read_json(dir.file(engine + "2/result.json"));
     for (auto* r : {&a, &b}) {  // the clock is the one thing allowed to differ
       r->erase("wall_time_s");
+      r->erase("cpu_time_s");
       (*r)["packing"].erase("generation_wall_time_s");
       (*r)["packing"].erase("from_cache");
     }
