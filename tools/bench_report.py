@@ -169,14 +169,28 @@ def main():
             lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
                          f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
                          f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {r['ms_per_step']:.1f} |")
+        import re
+        planned = set()
+        for c in commands:
+            seeds = re.search(r'--seeds "([^"]*)"', c)
+            settings = re.search(r'--settings "([^"]*)"', c)
+            if seeds and settings:
+                planned |= {(st, int(sd)) for st in settings.group(1).split() for sd in seeds.group(1).split()}
+        done = {(st, sd) for st, by_seed in runs.items() for sd in by_seed}
+        missing = sorted(planned - done)
         ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
               and r["paired_seeds"] == len(runs.get("ref", {}))]
         lines.append("")
+        if missing:
+            lines.append(f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
+                         + ", ".join(f"{st}/seed{sd}" for st, sd in missing) + "). No default is chosen from an "
+                         "incomplete study; what follows is provisional.")
+            lines.append("")
         if ok:
             best = min(ok, key=lambda r: r["wall"])
-            lines.append(f"Fastest within {TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), "
-                         f"median {best['wall']:.0f} s per run, mean |error| {best['mean_abs']:.2f} deg over "
-                         f"{best['paired_seeds']} seeds.")
+            lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} within {TOLERANCE_DEG} deg of the "
+                         f"reference: **{best['setting']}** ({best['overrides']}), median {best['wall']:.0f} s per run, "
+                         f"mean |error| {best['mean_abs']:.2f} deg over {best['paired_seeds']} seeds.")
         else:
             lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
         lines.append("")
