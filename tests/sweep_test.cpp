@@ -91,6 +91,12 @@ TEST(Sweep, BadSweepFilesExitWithCode2) {
   j = sweep_of(out, 1);
   j["name"] = "has space";
   EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["scenes"] = {"scene.json", "scene.json"};  // the same run twice, in one folder
+  EXPECT_TRUE(refused(j));
+  j = sweep_of(out, 1);
+  j["parameters"][0]["values"] = {6.0, 6.0};
+  EXPECT_TRUE(refused(j));
   test::write_text(dir.file("bad.json"), "{ not json");
   EXPECT_EQ(run_cli("sweep " + dir.file("bad.json")), 2);
 }

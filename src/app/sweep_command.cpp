@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -157,6 +158,14 @@ Sweep read_sweep(const std::string& file) {
           sweep.runs.push_back(std::move(run));
         }
       }
+    }
+  }
+  // Two runs in one folder would overwrite each other (two scenes of one name, say).
+  std::set<std::string> labels;
+  for (const SweepRun& run : sweep.runs) {
+    if (!labels.insert(run.label).second) {
+      r.at("scenes").fail("two runs would share the folder " + run.label +
+                          " (two scenes with the same name, or a parameter value listed twice)");
     }
   }
   return sweep;
