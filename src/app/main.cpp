@@ -16,6 +16,7 @@
 #include "app/sweep_command.h"
 #include "core/direct_shear.h"
 #include "core/errors.h"
+#include "core/hash.h"
 #include "core/lammps_export.h"
 #include "core/outputs.h"
 #include "core/packing_cache.h"
@@ -48,15 +49,10 @@ std::vector<SceneOverride> parse_overrides(const std::vector<std::string>& texts
 // the build that wrote it, the one build on which resumption is bitwise exact.
 std::string build_fingerprint() {
   std::ifstream in("/proc/self/exe", std::ios::binary);
-  std::uint64_t h = 1469598103934665603ULL;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
-    }
-  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(bytes.str())));
   return hex;
 }
 

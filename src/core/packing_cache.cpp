@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/hash.h"
 #include "core/outputs.h"
 
 namespace tiltbox {
@@ -12,15 +13,6 @@ namespace {
 
 constexpr const char* kKeyPrefix = "# tiltbox-packing key=";
 constexpr const char* kReportPrefix = "# report=";
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 }  // namespace
 

@@ -8,12 +8,6 @@
 namespace tiltbox {
 namespace {
 
-Vec2 closest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return a + t * ab;
-}
-
 // Distance from p to the rectangle [x0, x1] x [y0, y1] (0 inside).
 double distance_to_box(const Vec2& p, double x0, double x1, double y0, double y1) {
   const double dx = std::max({x0 - p.x(), 0.0, p.x() - x1});
@@ -140,7 +134,7 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       }
       for (std::size_t i = 0; i < s.size(); ++i) {
         if (!is_free_rod(s, i)) continue;
-        if ((s.position[i] - closest_on_segment(s.position[i], out, nail.tip)).norm() < s.radius[i] + r_nail) {
+        if ((s.position[i] - closest_point_on_segment(s.position[i], out, nail.tip)).norm() < s.radius[i] + r_nail) {
           engine.remove_disc(static_cast<int>(i));
           s.active[i] = 0;
           ++nail.rods_removed;

@@ -43,12 +43,6 @@ struct PrivateMember {
 };
 template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
 
-// Fixture tags of a contact, ordered, as the checkpoint keys them.
-std::pair<std::uintptr_t, std::uintptr_t> tags_of(b2Contact* c) {
-  const std::uintptr_t a = c->GetFixtureA()->GetUserData().pointer, b = c->GetFixtureB()->GetUserData().pointer;
-  return a < b ? std::pair{a, b} : std::pair{b, a};
-}
-
 }  // namespace
 
 Box2DSettings Box2DSettings::read(JsonReader& r) {
@@ -412,7 +406,7 @@ void Box2DEngine::save_state(BinaryWriter& out) const {
   }
   std::vector<std::pair<std::pair<std::uintptr_t, std::uintptr_t>, b2Contact*>> touching;
   for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
-    if (c->IsTouching()) touching.emplace_back(tags_of(c), c);
+    if (c->IsTouching()) touching.emplace_back(ContactAges::tags_of(c), c);
   }
   std::sort(touching.begin(), touching.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   out.put(static_cast<std::uint64_t>(touching.size()));
@@ -486,7 +480,7 @@ void Box2DEngine::load_state(BinaryReader& in) {
   // 1/dt makes the next step warm-start from them.
   world_->Step(0.0f, settings_.velocity_iterations, settings_.position_iterations);
   for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
-    const auto it = impulses.find(tags_of(c));
+    const auto it = impulses.find(ContactAges::tags_of(c));
     if (it == impulses.end()) continue;
     b2Manifold* m = c->GetManifold();
     for (int p = 0; p < m->pointCount; ++p) {

@@ -58,13 +58,14 @@ class ContactAges final : public b2ContactListener {
   void restore(std::map<TagPair, std::uint64_t> born) { restored_ = std::move(born); }
   void forget_restored() { restored_.clear(); }
 
- private:
+  /// A contact's two fixture tags, ordered: its key in checkpoints.
   static TagPair tags_of(b2Contact* contact) {
     const std::uintptr_t a = contact->GetFixtureA()->GetUserData().pointer;
     const std::uintptr_t b = contact->GetFixtureB()->GetUserData().pointer;
     return a < b ? TagPair{a, b} : TagPair{b, a};
   }
 
+ private:
   const std::uint64_t& step_;  ///< the engine's step count, read at each callback
   std::unordered_map<const b2Contact*, std::uint64_t> born_;
   std::map<TagPair, std::uint64_t> restored_;

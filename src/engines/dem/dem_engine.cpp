@@ -36,13 +36,6 @@ inline Vec2 force_on_i(const auto& p) {
   return (p.adhesion - p.force.fn) * p.normal - p.force.fs * t;  // adhesion pulls i towards j
 }
 
-Vec2 closest_point_on_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
-}
-
 }  // namespace
 
 DemSettings DemSettings::read(JsonReader& r) {
