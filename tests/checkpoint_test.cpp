@@ -111,12 +111,16 @@ TEST_P(Checkpoints, ACheckpointOfAnotherRunOrOfAnotherPackingIsRefused) {
   plan.every_deg = 1.0;
   plan.file = f.dir.file("checkpoint.bin");
   plan.identity = "run A";
+  // Only the first checkpoint is needed: the run is abandoned as soon as it is written.
+  struct Abandon {};
   std::string first;
   TiltHooks hooks;
   hooks.status = [&](const std::string& s) {
-    if (s == "checkpoint 1 written") first = read_bytes(plan.file);
+    if (s != "checkpoint 1 written") return;
+    first = read_bytes(plan.file);
+    throw Abandon{};
   };
-  run_tilt_test(f.scene, make, f.packing, hooks, plan);
+  EXPECT_THROW(run_tilt_test(f.scene, make, f.packing, hooks, plan), Abandon);
   ASSERT_FALSE(first.empty());
 
   CheckpointPlan other = plan;

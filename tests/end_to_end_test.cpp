@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
@@ -124,6 +125,12 @@ TEST(EndToEnd, CommandLineWritesResultAndSeries) {
   EXPECT_EQ(r["engine"], "box2d");
   EXPECT_TRUE(r["failure_angle_deg"].is_number());
   EXPECT_EQ(r["reference"]["experiment_deg"][0], 18.0);
+  // The creep at the start: per second = per degree x the tilt rate, and far below a
+  // run-away slide (5 mm/deg) in the first 0.5 deg of a wedge that fails degrees later.
+  ASSERT_TRUE(r["creep_at_start_m_per_deg"].is_number());
+  const double rate = test::small_scene()["tilt"]["rate_deg_per_s"].get<double>();
+  EXPECT_DOUBLE_EQ(r["creep_at_start_m_per_s"].get<double>(), r["creep_at_start_m_per_deg"].get<double>() * rate);
+  EXPECT_LT(std::abs(r["creep_at_start_m_per_deg"].get<double>()), 0.005);
 
   std::ifstream series(out + "/series.csv");
   std::string header, row;

@@ -1,4 +1,7 @@
 // Failure detection: the crossing of the threshold, the statistics, which discs are watched.
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "core/failure_detector.h"
@@ -87,6 +90,27 @@ TEST(FailureDetection, RunAwayIgnoresSteadyCreepAndFindsTheOnsetOfSliding) {
   // Too few samples or no growth: nothing.
   EXPECT_FALSE(first_runaway({1.0}, {0.0}, 0.005, 0.2).has_value());
   EXPECT_FALSE(first_runaway({}, {}, 0.005, 0.2).has_value());
+}
+
+TEST(FailureDetection, CreepAtStartIsTheGrowthOverTheFirstDegreesOfTiltOnly) {
+  // Tilting from 17.6 deg, records every 0.02 deg: 0.6 mm per degree of creep, and from
+  // 18.5 deg a slide at 20 mm per degree that a 0.5 deg window must not see.
+  std::vector<double> x, y;
+  for (int k = 1; k <= 200; ++k) {
+    const double a = 17.6 + 0.02 * k;
+    x.push_back(a);
+    y.push_back(0.0006 * (a - 17.6) + (a > 18.5 ? 0.02 * (a - 18.5) : 0.0));
+  }
+  EXPECT_NEAR(initial_growth_rate(17.6, x, y, 0.5).value(), 0.0006, 1e-12);
+  // A window reaching into the slide reads more (least squares over both parts).
+  EXPECT_GT(initial_growth_rate(17.6, x, y, 2.0).value(), 0.003);
+  // Noise about a bed at rest averages out: +-0.1 mm alternating reads far below 0.1 mm/deg.
+  std::vector<double> noise;
+  for (std::size_t i = 0; i < x.size(); ++i) noise.push_back(i % 2 ? 1e-4 : -1e-4);
+  EXPECT_LT(std::abs(initial_growth_rate(17.6, x, noise, 0.5).value()), 1e-4);
+  // Fewer than two records in the window: nothing.
+  EXPECT_FALSE(initial_growth_rate(17.6, x, y, 0.01).has_value());
+  EXPECT_FALSE(initial_growth_rate(17.6, {}, {}, 0.5).has_value());
 }
 
 }  // namespace

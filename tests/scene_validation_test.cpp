@@ -104,6 +104,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"crest_above_box", "/packing/region/crest_height", 0.5, false, "/packing/region/crest_height",
                  "must not exceed the box height"},
         BadScene{"zero_threshold", "/failure/threshold_m", 0.0, false, "/failure/threshold_m", "(got 0)"},
+        BadScene{"zero_creep_window", "/failure/creep_window_deg", 0.0, false, "/failure/creep_window_deg", "(got 0)"},
         BadScene{"window_reversed", "/failure/window_m", json::array({0.2, 0.1}), false, "/failure/window_m",
                  "beyond its start"},
         BadScene{"fractional_seed", "/packing/seed", 1.5, false, "/packing/seed", "must be an integer"},

@@ -78,4 +78,23 @@ std::optional<double> first_runaway(const std::vector<double>& x, const std::vec
   return std::nullopt;
 }
 
+std::optional<double> initial_growth_rate(double x0, const std::vector<double>& x, const std::vector<double>& y,
+                                          double window) {
+  // Sums over the origin point (x0, 0) and the samples in the window, relative to x0.
+  double n = 1.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < x.size() && i < y.size() && x[i] <= x0 + window; ++i) {
+    const double u = x[i] - x0;
+    n += 1.0;
+    sx += u;
+    sy += y[i];
+    sxx += u * u;
+    sxy += u * y[i];
+    ++inside;
+  }
+  const double denominator = n * sxx - sx * sx;
+  if (inside < 2 || denominator <= 0.0) return std::nullopt;
+  return (n * sxy - sx * sy) / denominator;
+}
+
 }  // namespace tiltbox

@@ -51,4 +51,10 @@ std::optional<double> first_crossing(const std::vector<double>& x, const std::ve
 std::optional<double> first_runaway(const std::vector<double>& x, const std::vector<double>& y, double rate,
                                     double window);
 
+/// Least-squares slope dy/dx of the samples with x <= x0 + window, fitted together with
+/// the origin point (x0, 0): the statistic is zero where tilting began. Nothing when
+/// fewer than two samples lie in the window.
+std::optional<double> initial_growth_rate(double x0, const std::vector<double>& x, const std::vector<double>& y,
+                                          double window);
+
 }  // namespace tiltbox

@@ -123,6 +123,7 @@ FailureSpec read_failure(JsonReader r, double surface_length) {
   f.slip_threshold_m = r.number_or("slip_threshold_m", f.slip_threshold_m, Range::open_closed(0.0, 1.0));
   f.runaway_m_per_deg = r.number_or("runaway_m_per_deg", f.runaway_m_per_deg, Range::open_closed(0.0, 1.0));
   f.runaway_window_deg = r.number_or("runaway_window_deg", f.runaway_window_deg, Range::open_closed(0.0, 10.0));
+  f.creep_window_deg = r.number_or("creep_window_deg", f.creep_window_deg, Range::open_closed(0.0, 10.0));
   if (auto extra = r.find("extra_thresholds_m")) {
     f.extra_thresholds_m.clear();
     for (auto& v : extra->as_array(0, 16)) f.extra_thresholds_m.push_back(v.as_number(Range::open_closed(0.0, 1.0)));

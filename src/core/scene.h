@@ -78,6 +78,11 @@ struct FailureSpec {
   /// the time a test takes; the onset of run-away sliding does not (docs/failure-criteria.md).
   double runaway_m_per_deg = 0.005;
   double runaway_window_deg = 0.2;
+  /// The creep at the start of tilting, reported too: the statistic's growth per degree
+  /// over the first `creep_window_deg` of tilt, long before failure. A bed at rest on its
+  /// solver shows almost none; a bed that creeps from the start (an under-resolved solver,
+  /// docs/failure-criteria.md) reaches the threshold by time rather than by angle.
+  double creep_window_deg = 0.5;
 };
 
 struct OutputSpec {

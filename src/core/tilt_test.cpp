@@ -118,6 +118,8 @@ nlohmann::json TiltResult::to_json() const {
   return {{"failure_angle_deg", opt(failure_angle_deg)},
           {"failure_box_angle_deg", opt(failure_box_angle_deg)},
           {"runaway_angle_deg", opt(runaway_angle_deg)},
+          {"creep_at_start_m_per_deg", opt(creep_at_start_m_per_deg)},
+          {"creep_at_start_m_per_s", opt(creep_at_start_m_per_s)},
           {"initial_slope_deg", initial_slope_deg},
           {"nominal_slope_deg", nominal_slope_deg},
           {"void_ratio", void_ratio_at_start},
@@ -473,6 +475,10 @@ class TiltRun {
     for (double t : thresholds) r.failure_angle_by_threshold.emplace_back(t, first_crossing(st_.angles, st_.statistics, t));
     r.runaway_angle_deg =
         first_runaway(st_.angles, st_.statistics, scene_.failure.runaway_m_per_deg, scene_.failure.runaway_window_deg);
+    r.creep_at_start_m_per_deg =
+        initial_growth_rate(st_.initial_slope_deg + scene_.tilt.initial_box_angle_deg, st_.angles, st_.statistics,
+                            scene_.failure.creep_window_deg);
+    if (r.creep_at_start_m_per_deg) r.creep_at_start_m_per_s = *r.creep_at_start_m_per_deg * scene_.tilt.rate_deg_per_s;
     r.removed = st_.removed.size();
     r.contacts_at_end = contact_statistics(*engine_, snap_);
     r.slip_surface = find_slip_surface(st_.start, snap_, st_.surface, scene_.failure.slip_threshold_m, 0.05);

@@ -47,6 +47,8 @@ ContactStatistics contact_statistics(const Engine& engine, const DiscSnapshot& d
 struct TiltResult {
   std::optional<double> failure_angle_deg;      ///< slope inclination at failure
   std::optional<double> failure_box_angle_deg;
+  std::optional<double> creep_at_start_m_per_deg;  ///< growth over the first FailureSpec::creep_window_deg
+  std::optional<double> creep_at_start_m_per_s;    ///< the same per second of tilting
   std::optional<double> runaway_angle_deg;      ///< slope inclination at run-away (FailureSpec)
   double initial_slope_deg = 0.0;               ///< fitted on the settled surface
   double nominal_slope_deg = 0.0;
