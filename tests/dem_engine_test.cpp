@@ -267,6 +267,93 @@ TEST(DemEngine, DiscRollsDownAnInclineAtTwoThirdsGSinTheta) {
   EXPECT_NEAR(-a / (2.0 / 3.0 * 9.81 * std::sin(deg_to_rad(theta))), 1.0, 0.01);
 }
 
+// Inertia scaling (DemSettings::inertia_scale = S): masses and moments of inertia times S
+// in the equations of motion, forces unchanged. Statics stay exact, accelerations are 1/S.
+DemSettings scaled_inertia(double S, double fraction) {
+  DemSettings s = fine_steps(fraction);
+  s.inertia_scale = S;
+  return s;
+}
+
+TEST(DemInertiaScaling, LeavesTheStaticsExact) {
+  // The resting column of the test above with S = 100: the floor carries the true weight.
+  ContactModel m = model_with_damping(0.7, 0.3);
+  DemEngine e(m, scaled_inertia(100.0, 0.1), kRadius);
+  e.add_segment({Vec2(-0.01, 0.0), Vec2(0.01, 0.0), 0.5});
+  const int n = 10;
+  for (int k = 0; k < n; ++k) e.add_disc({Vec2(0.0, kRadius + 2.0 * kRadius * k), kRadius, false});
+  e.set_gravity(Vec2(0.0, -9.81));
+  for (int i = 0; i < 300000; ++i) e.step();
+  std::vector<Contact> cs;
+  e.contacts(cs);
+  double floor = 0.0;
+  for (const Contact& c : cs) {
+    if (c.b.kind == BodyRef::Kind::Segment) floor += c.normal_force;
+  }
+  EXPECT_NEAR(floor / (n * disc_mass() * 9.81), 1.0, 1e-6);
+  // The snapshot reports the rods' true masses (for energies and stresses).
+  DiscSnapshot snap;
+  e.snapshot(snap);
+  EXPECT_DOUBLE_EQ(snap.mass[0], disc_mass());
+}
+
+TEST(DemInertiaScaling, DividesEveryAccelerationByTheScale) {
+  const double S = 10.0, g = 9.81;
+  // Free flight of a disc and of a two-disc rigid body: exactly g / S.
+  DemEngine e(model_with_damping(0.5), scaled_inertia(S, 0.1), kRadius);
+  const int disc = e.add_disc({Vec2(0.0, 0.0), kRadius, false});
+  const int body = e.add_rigid_body({{{Vec2(0.1, 0.0), kRadius, false}, {Vec2(0.1 + 2.0 * kRadius, 0.0), kRadius, false}}});
+  e.set_gravity(Vec2(0.0, -g));
+  const int steps = 1000;
+  for (int i = 0; i < steps; ++i) e.step();
+  DiscSnapshot s;
+  e.snapshot(s);
+  const double t = steps * e.time_step();
+  EXPECT_NEAR(s.velocity[static_cast<std::size_t>(disc)].y() / (-g / S * t), 1.0, 1e-9);
+  EXPECT_NEAR(s.velocity[static_cast<std::size_t>(body)].y() / (-g / S * t), 1.0, 1e-9);
+
+  // Rolling without slip down a 20 deg incline: (2/3) g sin(theta) / S, as in the test above.
+  ContactModel m = model_with_damping(0.7, 0.5);
+  m.eta_s = m.eta_n;
+  DemEngine roll(m, scaled_inertia(S, 0.1), kRadius);
+  roll.add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), 0.5});
+  roll.add_disc({Vec2(0.0, kRadius - 1e-6), kRadius, false});
+  const double theta = 20.0;
+  roll.set_gravity(gravity_in_box_frame(g, 0.0));
+  for (int i = 0; i < 20000; ++i) roll.step();
+  roll.set_gravity(gravity_in_box_frame(g, theta));
+  const int n = static_cast<int>(std::lround(0.3 / roll.time_step()));
+  for (int i = 0; i < n; ++i) roll.step();
+  roll.snapshot(s);
+  const double v1 = s.velocity[0].x();
+  for (int i = 0; i < n; ++i) roll.step();
+  roll.snapshot(s);
+  const double a = (s.velocity[0].x() - v1) / (n * roll.time_step());
+  EXPECT_NEAR(-a / (2.0 / 3.0 * g * std::sin(deg_to_rad(theta)) / S), 1.0, 0.01);
+}
+
+TEST(DemInertiaScaling, LengthensThePapersOverdampedCriticalStepAlmostByTheScale) {
+  // Table 2, the lightest type II disc (1.6 mm): the dashpot limits the step to about
+  // 2 m / eta, so a heavier m lengthens it nearly in proportion until the spring takes over.
+  ContactModel m;
+  m.rod_length = kRod;
+  m.kn = 9e9;
+  m.ks = 3e8;
+  m.eta_n = 7.9e4;
+  m.eta_s = 1.4e4;
+  const double r = 0.0008, mass = 2700.0 * kPi * r * r * kRod;
+  auto expected = [&](double S) {
+    return std::min(dem::critical_time_step(S * mass, 9e9 * kRod, 7.9e4 * kRod),
+                    dem::critical_time_step(S * mass / 3.0, 3e8 * kRod, 1.4e4 * kRod));
+  };
+  const DemEngine paper(m, DemSettings{}, r);
+  const DemEngine ten(m, scaled_inertia(10.0, 0.2), r);
+  EXPECT_DOUBLE_EQ(ten.critical_time_step(), expected(10.0));
+  EXPECT_GT(ten.critical_time_step() / paper.critical_time_step(), 8.0);
+  EXPECT_LT(ten.critical_time_step() / paper.critical_time_step(), 10.0);
+  EXPECT_THROW(DemEngine(m, scaled_inertia(0.5, 0.2), r), std::invalid_argument);
+}
+
 TEST(DemEngine, ShearSpringSurvivesANeighbourListRebuild) {
   // Two identical runs of a disc held by friction on a wall; in one, removing a far disc
   // forces neighbour-list rebuilds. The contact history must carry over exactly.

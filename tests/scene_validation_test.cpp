@@ -110,6 +110,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"fractional_seed", "/packing/seed", 1.5, false, "/packing/seed", "must be an integer"},
         BadScene{"negative_time_step", "/engines/box2d/time_step_s", -1.0, false, "/engines/box2d/time_step_s",
                  "(got -1)"},
+        BadScene{"inertia_scale_below_one", "/engines/dem/inertia_scale", 0.5, false, "/engines/dem/inertia_scale",
+                 "(got 0.5)"},
         BadScene{"unknown_engine", "/engines/physx", json::object(), false, "/engines/physx", "unknown engine"},
         BadScene{"unknown_engine_key", "/engines/box2d/iterations", 3, false, "/engines/box2d/iterations",
                  "unknown key"},

@@ -44,6 +44,7 @@ DemSettings DemSettings::read(JsonReader& r) {
   if (auto dt = r.find("time_step_s")) s.time_step_s = dt->as_number(Range::open_closed(0.0, 1.0));
   s.allow_unstable_time_step = r.boolean_or("allow_unstable_time_step", false);
   s.stiffness_scale = r.number_or("stiffness_scale", s.stiffness_scale, Range::closed(1e-8, 1e4));
+  s.inertia_scale = r.number_or("inertia_scale", s.inertia_scale, Range::closed(1.0, 1e6));
   s.skin_fraction = r.number_or("skin_fraction", s.skin_fraction, Range::closed(0.01, 2.0));
   s.threads = static_cast<int>(r.integer_or("threads", 0, 0, 1024));
   r.finish();
@@ -55,6 +56,7 @@ nlohmann::json DemSettings::to_json() const {
           {"time_step_s", time_step_s ? nlohmann::json(*time_step_s) : nlohmann::json()},
           {"allow_unstable_time_step", allow_unstable_time_step},
           {"stiffness_scale", stiffness_scale},
+          {"inertia_scale", inertia_scale},
           {"skin_fraction", skin_fraction},
           {"threads", threads}};
 }
@@ -62,6 +64,7 @@ nlohmann::json DemSettings::to_json() const {
 DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, double smallest_radius)
     : model_(model), settings_(settings), smallest_radius_(smallest_radius) {
   if (!(smallest_radius > 0.0)) throw std::invalid_argument("DemEngine: smallest radius must be > 0");
+  if (!(settings.inertia_scale >= 1.0)) throw std::invalid_argument("DemEngine: inertia scale must be >= 1");
   const double L = model.rod_length;
   const double s = settings.stiffness_scale;
   law_.kn = model.kn * L * s;
@@ -72,8 +75,8 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
   law_.mu_r = model.rolling_friction;
 
   // The lightest disc against a wall: normal mode (mass m) and tangential-rotational mode
-  // (effective mass m/3 for a solid disc: 1/m + r^2/I = 3/m).
-  const double m = model.density * kPi * smallest_radius * smallest_radius * L;
+  // (effective mass m/3 for a solid disc: 1/m + r^2/I = 3/m), with the scaled inertia.
+  const double m = model.density * kPi * smallest_radius * smallest_radius * L * settings.inertia_scale;
   dt_critical_ = std::min(dem::critical_time_step(m, law_.kn, law_.eta_n),
                           dem::critical_time_step(m / 3.0, law_.ks, law_.eta_s));
   dt_ = settings.time_step_s ? *settings.time_step_s : settings.time_step_fraction * dt_critical_;
@@ -113,9 +116,10 @@ int DemEngine::add_disc(const DiscSpec& disc) {
   phi_dot_.push_back(0.0);
   torque_.push_back(0.0);
   r_.push_back(disc.radius);
+  const double inertial_m = m * settings_.inertia_scale;
   mass_.push_back(disc.fixed ? 0.0 : m);
-  inv_mass_.push_back(disc.fixed ? 0.0 : 1.0 / m);
-  inv_inertia_.push_back(disc.fixed ? 0.0 : 2.0 / (m * disc.radius * disc.radius));
+  inv_mass_.push_back(disc.fixed ? 0.0 : 1.0 / inertial_m);
+  inv_inertia_.push_back(disc.fixed ? 0.0 : 2.0 / (inertial_m * disc.radius * disc.radius));
   active_.push_back(1);
   fixed_.push_back(disc.fixed ? 1 : 0);
   fresh_.push_back(1);
@@ -149,8 +153,8 @@ int DemEngine::add_rigid_body(const RigidBodySpec& spec) {
     b.offset.push_back(d.position - com);
   }
   b.x = com;
-  b.inv_mass = 1.0 / mass;
-  b.inv_inertia = 1.0 / inertia;
+  b.inv_mass = 1.0 / (mass * settings_.inertia_scale);
+  b.inv_inertia = 1.0 / (inertia * settings_.inertia_scale);
   const int body_id = static_cast<int>(bodies_.size());
   for (int k = 0; k < b.count; ++k) body_of_[static_cast<std::size_t>(b.first + k)] = body_id;
   bodies_.push_back(std::move(b));
@@ -554,7 +558,7 @@ void DemEngine::integrate_discs() {
     const auto i = static_cast<std::size_t>(ii);
     if (!active_[i] || fixed_[i] || body_of_[i] >= 0) continue;  // body members move with their body
     // Central differences: v(n+1/2) = v(n-1/2) + a dt; x(n+1) = x(n) + v(n+1/2) dt.
-    v_[i] += (force_[i] * inv_mass_[i] + gravity_) * dt;
+    v_[i] += (force_[i] * inv_mass_[i] + gravity_accel_) * dt;
     phi_dot_[i] += torque_[i] * inv_inertia_[i] * dt;
     x_[i] += v_[i] * dt;
     drift2 = std::max(drift2, (x_[i] - x_at_build_[i]).squaredNorm());
@@ -576,7 +580,7 @@ void DemEngine::integrate_bodies() {
       torque += torque_[i] + cross(x_[i] - b.x, force_[i]);
     }
     if (!any) continue;
-    b.v += ((f + b.external_force) * b.inv_mass + gravity_) * dt;
+    b.v += ((f + b.external_force) * b.inv_mass + gravity_accel_) * dt;
     b.omega += torque * b.inv_inertia * dt;
     b.x += b.v * dt;
     b.angle += b.omega * dt;

@@ -24,6 +24,11 @@ struct DemSettings {
   std::optional<double> time_step_s;   ///< explicit step instead of the fraction
   bool allow_unstable_time_step = false;  ///< accept a step above critical (stability tests only)
   double stiffness_scale = 1.0;        ///< k_N, k_S times this; dashpots times sqrt(this) (same damping ratio)
+  /// Inertia scaling: every mass and moment of inertia times this in the equations of
+  /// motion, the forces (weight included) unchanged. Statics are untouched; dynamics slow
+  /// by sqrt(this); the paper's overdamped contacts let the critical step grow almost as
+  /// this (docs/dem-engine.md). 1 = the paper.
+  double inertia_scale = 1.0;
   double skin_fraction = 0.25;         ///< Verlet skin, fraction of the smallest disc diameter
   /// 0 = all of OpenMP's threads once the model holds kParallelFrom discs, one below:
   /// a small model's step is too short to pay for a thread team (and idle teams of two
@@ -53,7 +58,7 @@ class DemEngine final : public Engine {
   void fix_disc(int id) override;
   void remove_segment(int id) override;
   void set_friction_enabled(bool enabled) override;
-  void set_gravity(const Vec2& g) override { gravity_ = g; }
+  void set_gravity(const Vec2& g) override { gravity_accel_ = g / settings_.inertia_scale; }
   void set_segment_velocity(int id, const Vec2& velocity) override;
   void set_body_force(int id, const Vec2& force) override;
   void set_adhesion(const AdhesionLaw& law) override;
@@ -123,7 +128,7 @@ class DemEngine final : public Engine {
   double skin_ = 0.0;
   AdhesionLaw adhesion_;
   double list_reach_ = 0.0;  ///< gap up to which pairs enter the Verlet list: skin + adhesion range
-  Vec2 gravity_ = Vec2::Zero();
+  Vec2 gravity_accel_ = Vec2::Zero();  ///< g / inertia_scale: the weight's acceleration of a scaled mass
   bool friction_enabled_ = true;
   bool rebuild_pending_ = true;
   double max_drift2_ = 0.0;  ///< largest squared move since the last build, from the integration
@@ -135,7 +140,8 @@ class DemEngine final : public Engine {
 
   // Discs, structure of arrays, by id.
   std::vector<Vec2> x_, v_, force_;
-  std::vector<double> phi_dot_, torque_, r_, inv_mass_, inv_inertia_, mass_;
+  std::vector<double> phi_dot_, torque_, r_, mass_;
+  std::vector<double> inv_mass_, inv_inertia_;  ///< of the scaled inertia (DemSettings::inertia_scale)
   std::vector<std::uint8_t> active_, fixed_;
   /// Added since the last step: its overlaps are a given assembly's, not an impact.
   std::vector<std::uint8_t> fresh_;
