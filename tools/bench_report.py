@@ -55,12 +55,19 @@ def overrides_of(runs_of_setting):
     return ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")) or "(scene and engine defaults)"
 
 
+def reference_of(runs):
+    """The setting errors are measured against: "ref" once it has run; until then the
+    study's "default", so a partial study still shows how far each setting moves from it."""
+    return "ref" if "ref" in runs else ("default" if "default" in runs else "ref")
+
+
 def summarize(runs):
-    ref = runs.get("ref", {})
+    ref = runs.get(reference_of(runs), {})
     rows = []
     for setting, by_seed in runs.items():
         angles = {s: r["failure_angle_deg"] for s, r in by_seed.items() if r.get("failure_angle_deg") is not None}
         walls = [r["wall_time_s"] for r in by_seed.values()]
+        cpus = [r["cpu_time_s"] for r in by_seed.values() if r.get("cpu_time_s") is not None]
         steps = [r["steps"] for r in by_seed.values()]
         paired = [angles[s] - ref[s]["failure_angle_deg"] for s in angles
                   if s in ref and ref[s].get("failure_angle_deg") is not None]
@@ -80,6 +87,7 @@ def summarize(runs):
             "runaway_mean_abs": statistics.mean(abs(d) for d in paired_runaway) if paired_runaway else None,
             "runaway_bias": statistics.mean(paired_runaway) if paired_runaway else None,
             "wall": statistics.median(walls),
+            "cpu": statistics.median(cpus) if len(cpus) == len(walls) else None,
             "ms_per_step": 1000.0 * statistics.median(w / s for w, s in zip(walls, steps)),
             "experiment": by_seed[min(by_seed)]["reference"].get("experiment_deg"),
         })
@@ -157,10 +165,13 @@ def main():
         lines += [f"## {folder.name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
         if exp:
             lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
-        if "ref" not in runs:
-            lines += ["The reference setting has not completed yet: no errors below.", ""]
-        lines += ["| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs ref | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | ms/step |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        ref_name = reference_of(runs)
+        if ref_name != "ref":
+            lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
+                      "on the same seeds. They say how far each setting moves the angle from the current default, "
+                      "not how far either is from converged, and no default is chosen from them.", ""]
+        lines += [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         front = pareto(rows)
         for r in rows:
             per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
@@ -168,7 +179,8 @@ def main():
             per_seed_runaway = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["runaway"].items()))
             lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
                          f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
-                         f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {r['ms_per_step']:.1f} |")
+                         f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {fmt(r['cpu'], 0)} | "
+                         f"{r['ms_per_step']:.1f} |")
         import re
         planned = set()
         for c in commands:
@@ -179,14 +191,16 @@ def main():
         done = {(st, sd) for st, by_seed in runs.items() for sd in by_seed}
         missing = sorted(planned - done)
         ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
-              and r["paired_seeds"] == len(runs.get("ref", {}))]
+              and r["paired_seeds"] == len(runs.get("ref", {}))] if ref_name == "ref" else []
         lines.append("")
         if missing:
             lines.append(f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
                          + ", ".join(f"{st}/seed{sd}" for st, sd in missing) + "). No default is chosen from an "
                          "incomplete study; what follows is provisional.")
             lines.append("")
-        if ok:
+        if ref_name != "ref":
+            lines.append("No default is chosen: the reference has not run.")
+        elif ok:
             best = min(ok, key=lambda r: r["wall"])
             lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} within {TOLERANCE_DEG} deg of the "
                          f"reference: **{best['setting']}** ({best['overrides']}), median {best['wall']:.0f} s per run, "
