@@ -229,9 +229,11 @@ TEST(DemEngine, AGivenAssemblysOverlapsCarryNoForceAtFirst) {
   EXPECT_EQ(s.velocity[1].x(), 0.01);
 }
 
-TEST(DemEngine, RestingColumnFloorForceEqualsWeight) {
+// A column of 10 discs resting on a wall: its floor force over its weight. `snapshot`
+// receives the discs at the end.
+double resting_column_floor_over_weight(const DemSettings& settings, DiscSnapshot* snapshot = nullptr) {
   ContactModel m = model_with_damping(0.7, 0.3);
-  DemEngine e(m, fine_steps(0.1), kRadius);
+  DemEngine e(m, settings, kRadius);
   e.add_segment({Vec2(-0.01, 0.0), Vec2(0.01, 0.0), 0.5});
   const int n = 10;
   for (int k = 0; k < n; ++k) e.add_disc({Vec2(0.0, kRadius + 2.0 * kRadius * k), kRadius, false});
@@ -243,27 +245,38 @@ TEST(DemEngine, RestingColumnFloorForceEqualsWeight) {
   for (const Contact& c : cs) {
     if (c.b.kind == BodyRef::Kind::Segment) floor += c.normal_force;
   }
-  EXPECT_NEAR(floor / (n * disc_mass() * 9.81), 1.0, 1e-6);
+  if (snapshot) e.snapshot(*snapshot);
+  return floor / (n * disc_mass() * 9.81);
 }
 
-TEST(DemEngine, DiscRollsDownAnInclineAtTwoThirdsGSinTheta) {
+// Acceleration down the slope (negative x) of a disc rolling without slip on a `theta`
+// incline, measured over `window_s` after as long a run-in.
+double rolling_acceleration(const DemSettings& settings, double theta, double window_s) {
   ContactModel m = model_with_damping(0.7, 0.5);
   m.eta_s = m.eta_n;
-  DemEngine e(m, fine_steps(0.1), kRadius);
+  DemEngine e(m, settings, kRadius);
   e.add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), 0.5});
   e.add_disc({Vec2(0.0, kRadius - 1e-6), kRadius, false});
-  const double theta = 20.0;
   e.set_gravity(gravity_in_box_frame(9.81, 0.0));
   for (int i = 0; i < 20000; ++i) e.step();  // seat it on the wall first
   e.set_gravity(gravity_in_box_frame(9.81, theta));
   DiscSnapshot s;
-  const int steps = static_cast<int>(std::lround(0.1 / e.time_step()));
+  const int steps = static_cast<int>(std::lround(window_s / e.time_step()));
   for (int i = 0; i < steps; ++i) e.step();
   e.snapshot(s);
   const double v1 = s.velocity[0].x();
   for (int i = 0; i < steps; ++i) e.step();
   e.snapshot(s);
-  const double a = (s.velocity[0].x() - v1) / (steps * e.time_step());
+  return (s.velocity[0].x() - v1) / (steps * e.time_step());
+}
+
+TEST(DemEngine, RestingColumnFloorForceEqualsWeight) {
+  EXPECT_NEAR(resting_column_floor_over_weight(fine_steps(0.1)), 1.0, 1e-6);
+}
+
+TEST(DemEngine, DiscRollsDownAnInclineAtTwoThirdsGSinTheta) {
+  const double theta = 20.0;
+  const double a = rolling_acceleration(fine_steps(0.1), theta, 0.1);
   EXPECT_NEAR(-a / (2.0 / 3.0 * 9.81 * std::sin(deg_to_rad(theta))), 1.0, 0.01);
 }
 
@@ -277,23 +290,9 @@ DemSettings scaled_inertia(double S, double fraction) {
 
 TEST(DemInertiaScaling, LeavesTheStaticsExact) {
   // The resting column of the test above with S = 100: the floor carries the true weight.
-  ContactModel m = model_with_damping(0.7, 0.3);
-  DemEngine e(m, scaled_inertia(100.0, 0.1), kRadius);
-  e.add_segment({Vec2(-0.01, 0.0), Vec2(0.01, 0.0), 0.5});
-  const int n = 10;
-  for (int k = 0; k < n; ++k) e.add_disc({Vec2(0.0, kRadius + 2.0 * kRadius * k), kRadius, false});
-  e.set_gravity(Vec2(0.0, -9.81));
-  for (int i = 0; i < 300000; ++i) e.step();
-  std::vector<Contact> cs;
-  e.contacts(cs);
-  double floor = 0.0;
-  for (const Contact& c : cs) {
-    if (c.b.kind == BodyRef::Kind::Segment) floor += c.normal_force;
-  }
-  EXPECT_NEAR(floor / (n * disc_mass() * 9.81), 1.0, 1e-6);
-  // The snapshot reports the rods' true masses (for energies and stresses).
   DiscSnapshot snap;
-  e.snapshot(snap);
+  EXPECT_NEAR(resting_column_floor_over_weight(scaled_inertia(100.0, 0.1), &snap), 1.0, 1e-6);
+  // The snapshot reports the rods' true masses (for energies and stresses).
   EXPECT_DOUBLE_EQ(snap.mass[0], disc_mass());
 }
 
@@ -313,22 +312,8 @@ TEST(DemInertiaScaling, DividesEveryAccelerationByTheScale) {
   EXPECT_NEAR(s.velocity[static_cast<std::size_t>(body)].y() / (-g / S * t), 1.0, 1e-9);
 
   // Rolling without slip down a 20 deg incline: (2/3) g sin(theta) / S, as in the test above.
-  ContactModel m = model_with_damping(0.7, 0.5);
-  m.eta_s = m.eta_n;
-  DemEngine roll(m, scaled_inertia(S, 0.1), kRadius);
-  roll.add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), 0.5});
-  roll.add_disc({Vec2(0.0, kRadius - 1e-6), kRadius, false});
   const double theta = 20.0;
-  roll.set_gravity(gravity_in_box_frame(g, 0.0));
-  for (int i = 0; i < 20000; ++i) roll.step();
-  roll.set_gravity(gravity_in_box_frame(g, theta));
-  const int n = static_cast<int>(std::lround(0.3 / roll.time_step()));
-  for (int i = 0; i < n; ++i) roll.step();
-  roll.snapshot(s);
-  const double v1 = s.velocity[0].x();
-  for (int i = 0; i < n; ++i) roll.step();
-  roll.snapshot(s);
-  const double a = (s.velocity[0].x() - v1) / (n * roll.time_step());
+  const double a = rolling_acceleration(scaled_inertia(S, 0.1), theta, 0.3);
   EXPECT_NEAR(-a / (2.0 / 3.0 * g * std::sin(deg_to_rad(theta)) / S), 1.0, 0.01);
 }
 
