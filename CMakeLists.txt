@@ -15,6 +15,9 @@ option(TILTBOX_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(TILTBOX_TESTS "Build the GoogleTest suite" ON)
 option(TILTBOX_FUZZ "Build the libFuzzer targets (clang; tools/fuzz)" OFF)
 option(TILTBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/test-sanitizers)" OFF)
+# nlohmann/json, Eigen and GoogleTest are parsed and instantiated once per target instead of
+# once per file (tools/test-sanitizers states what it saves).
+option(TILTBOX_PCH "Precompile the heavy third-party headers" ON)
 
 find_package(box2d 2.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -40,6 +43,14 @@ if(TILTBOX_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# The third-party headers nearly every file includes, plus any a target adds (TILTBOX_PCH):
+# each target precompiles them once, with its own flags.
+function(tiltbox_precompile target)
+  if(TILTBOX_PCH)
+    target_precompile_headers(${target} PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector> ${ARGN})
+  endif()
+endfunction()
 
 add_subdirectory(src)
 if(TILTBOX_FUZZ)

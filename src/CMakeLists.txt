@@ -22,6 +22,7 @@ target_link_libraries(tiltbox_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_
 target_compile_options(tiltbox_core PRIVATE ${TILTBOX_WARNINGS})
 target_compile_definitions(tiltbox_core PUBLIC
   TILTBOX_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/scenes/materials")
+tiltbox_precompile(tiltbox_core)
 
 # Micromechanics of a run (engine-neutral): stress, fabric, mobilized friction, pictures.
 find_package(PkgConfig REQUIRED)
@@ -37,6 +38,7 @@ add_library(tiltbox_analysis STATIC
 target_include_directories(tiltbox_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tiltbox_analysis PUBLIC tiltbox_core PRIVATE PkgConfig::CAIRO)
 target_compile_options(tiltbox_analysis PRIVATE ${TILTBOX_WARNINGS})
+tiltbox_precompile(tiltbox_analysis)
 
 # Engine adapters: each turns the engine-neutral model into one engine's objects.
 add_library(tiltbox_engines STATIC
@@ -48,7 +50,9 @@ add_library(tiltbox_engines STATIC
 target_include_directories(tiltbox_engines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tiltbox_engines PUBLIC tiltbox_core box2d::box2d OpenMP::OpenMP_CXX)
 target_compile_options(tiltbox_engines PRIVATE ${TILTBOX_WARNINGS})
+tiltbox_precompile(tiltbox_engines)
 
 add_executable(tiltbox app/main.cpp app/progress.cpp app/shear_command.cpp app/sweep_command.cpp)
 target_link_libraries(tiltbox PRIVATE tiltbox_engines tiltbox_analysis CLI11::CLI11)
 target_compile_options(tiltbox PRIVATE ${TILTBOX_WARNINGS})
+tiltbox_precompile(tiltbox)

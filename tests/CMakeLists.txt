@@ -24,6 +24,10 @@ add_executable(tiltbox_tests
 )
 target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines tiltbox_analysis GTest::gtest_main)
 target_compile_options(tiltbox_tests PRIVATE ${TILTBOX_WARNINGS})
+tiltbox_precompile(tiltbox_tests <gtest/gtest.h>)
+# The test files hold set-up and assertions; the physics they drive runs in the libraries,
+# which keep the build type's optimization. -O1 here halves the files' compile time.
+target_compile_options(tiltbox_tests PRIVATE $<$<CONFIG:Release>:-O1>)
 target_compile_definitions(tiltbox_tests PRIVATE
   TILTBOX_BINARY="$<TARGET_FILE:tiltbox>"
   TILTBOX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"

@@ -339,6 +339,22 @@ TEST(DemInertiaScaling, LengthensThePapersOverdampedCriticalStepAlmostByTheScale
   EXPECT_THROW(DemEngine(m, scaled_inertia(0.5, 0.2), r), std::invalid_argument);
 }
 
+TEST(DemInertiaScaling, IsFlaggedAsACaveatOnlyTogetherWithRollingResistance) {
+  // Validated on frictional discs only (docs/dem-engine.md): with rolling resistance the run
+  // goes on, and says so, naming the setting and the measured bias.
+  ContactModel frictional = model_with_damping(0.7, 0.3);
+  ContactModel rolling = frictional;
+  rolling.rolling_friction = 0.06;
+  const double r = 0.0015;
+  EXPECT_TRUE(DemEngine(frictional, scaled_inertia(100.0, 0.2), r).caveats().empty());
+  EXPECT_TRUE(DemEngine(rolling, DemSettings{}, r).caveats().empty());
+  const std::vector<std::string> caveats = DemEngine(rolling, scaled_inertia(100.0, 0.2), r).caveats();
+  ASSERT_EQ(caveats.size(), 1u);
+  EXPECT_NE(caveats[0].find("inertia_scale"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("rolling resistance"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("1.89 deg"), std::string::npos) << caveats[0];
+}
+
 TEST(DemEngine, ShearSpringSurvivesANeighbourListRebuild) {
   // Two identical runs of a disc held by friction on a wall; in one, removing a far disc
   // forces neighbour-list rebuilds. The contact history must carry over exactly.

@@ -102,7 +102,11 @@ TEST(EndToEnd, AHeldSlopeStopsTiltingThereAndReportsItsDisplacement) {
 
 TEST(EndToEnd, CheckAcceptsEveryShippedSceneAndRefusesABrokenOne) {
   for (const char* name : {"A1", "A2", "B1", "B2", "C1", "C2", "D1", "D2", "shear-I"}) {
-    EXPECT_EQ(run_cli(std::string("check ") + TILTBOX_SCENES_DIR + "/" + name + ".json"), 0) << name;
+    // One append at a time: GCC 12 at -O1 reports a false -Warray-bounds on a chain of
+    // string concatenations starting from a macro literal.
+    std::string command = "check ";
+    command.append(TILTBOX_SCENES_DIR).append("/").append(name).append(".json");
+    EXPECT_EQ(run_cli(command), 0) << name;
   }
   test::TempDir dir("check");
   test::write_text(dir.file("bad.json"), R"({"kind": "direct_shear", "name": "x"})");
@@ -125,6 +129,7 @@ TEST(EndToEnd, CommandLineWritesResultAndSeries) {
   EXPECT_EQ(r["engine"], "box2d");
   EXPECT_TRUE(r["failure_angle_deg"].is_number());
   EXPECT_EQ(r["reference"]["experiment_deg"][0], 18.0);
+  EXPECT_EQ(r["caveats"], nlohmann::json::array());  // Box2D's defaults on frictional discs
   // The creep at the start: per second = per degree x the tilt rate, and far below a
   // run-away slide (5 mm/deg) in the first 0.5 deg of a wedge that fails degrees later.
   ASSERT_TRUE(r["creep_at_start_m_per_deg"].is_number());

@@ -150,6 +150,7 @@ int run(const RunArgs& args) {
   const std::string out_dir = args.out_dir.empty() ? "runs/" + scene.name + "-" + args.engine : args.out_dir;
   std::filesystem::create_directories(out_dir);
 
+  for (const std::string& caveat : engine->caveats()) std::cerr << "tiltbox: caveat: " << caveat << "\n";
   ProgressLine progress(!args.quiet, scene.tilt.max_box_angle_deg, scene.tilt.rate_deg_per_s);
   PackingReport packing_report;
   const Packing packing = packing_for(scene, args, packing_report, progress);
@@ -159,6 +160,7 @@ int run(const RunArgs& args) {
                            {"overrides", args.overrides},
                            {"engine", engine->name()},
                            {"engine_settings", engine->settings()},
+                           {"caveats", engine->caveats()},
                            {"material", scene.material.to_json()},
                            {"adhesion", scene.adhesion.to_json()},
                            {"packing", packing_report.to_json()},

@@ -90,6 +90,10 @@ class Engine {
   /// Every setting in force (defaults filled in), for result.json and cache keys.
   virtual nlohmann::json settings() const = 0;
   virtual double time_step() const = 0;
+  /// Settings the engine accepts but that are known to bias this model's results, one
+  /// sentence each saying what was measured and where: result.json lists them and the run
+  /// prints them. Empty when nothing in force is known to bias the answer.
+  virtual std::vector<std::string> caveats() const { return {}; }
 
   // --- building the model; ids are dense, in insertion order, and never reused
   virtual int add_disc(const DiscSpec& disc) = 0;

@@ -89,6 +89,21 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
   list_reach_ = skin_;
 }
 
+std::vector<std::string> DemEngine::caveats() const {
+  std::vector<std::string> out;
+  // Inertia scaling keeps statics exact and is validated on frictional discs only. With
+  // rolling resistance the rolling dashpot carries part of the resistance, and it weakens
+  // as the scaled run's velocities drop.
+  if (settings_.inertia_scale > 1.0 && law_.mu_r > 0.0) {
+    out.push_back("inertia_scale " + std::to_string(settings_.inertia_scale) +
+                  " with rolling resistance (mu_r " + std::to_string(law_.mu_r) +
+                  "): on A1 rods-calibrated, seed 1, inertia_scale 100 with the time scale restored failed "
+                  "1.89 deg below inertia_scale 1; the scaling is validated only without rolling resistance "
+                  "(docs/dem-engine.md)");
+  }
+  return out;
+}
+
 nlohmann::json DemEngine::settings() const {
   nlohmann::json j = settings_.to_json();
   j["time_step_used_s"] = dt_;

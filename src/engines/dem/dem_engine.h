@@ -48,6 +48,7 @@ class DemEngine final : public Engine {
   std::string name() const override { return "dem"; }
   nlohmann::json settings() const override;
   double time_step() const override { return dt_; }
+  std::vector<std::string> caveats() const override;
   double critical_time_step() const { return dt_critical_; }
   const dem::ContactLaw& law() const { return law_; }
 
