@@ -16,7 +16,7 @@ option(TILTBOX_TESTS "Build the GoogleTest suite" ON)
 option(TILTBOX_FUZZ "Build the libFuzzer targets (clang; tools/fuzz)" OFF)
 option(TILTBOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/test-sanitizers)" OFF)
 # nlohmann/json, Eigen and GoogleTest are parsed and instantiated once per target instead of
-# once per file (tools/test-sanitizers states what it saves).
+# once per file (what it saves: docs/results-session6.md, "CI budget").
 option(TILTBOX_PCH "Precompile the heavy third-party headers" ON)
 
 find_package(box2d 2.4 REQUIRED)

@@ -9,6 +9,8 @@
 #include <iostream>
 #include <sstream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "analysis/analysis_recorder.h"
 #include "app/progress.h"
@@ -150,7 +152,8 @@ int run(const RunArgs& args) {
   const std::string out_dir = args.out_dir.empty() ? "runs/" + scene.name + "-" + args.engine : args.out_dir;
   std::filesystem::create_directories(out_dir);
 
-  for (const std::string& caveat : engine->caveats()) std::cerr << "tiltbox: caveat: " << caveat << "\n";
+  const std::vector<std::string> caveats = engine->caveats();
+  for (const std::string& caveat : caveats) std::cerr << "tiltbox: caveat: " << caveat << "\n";
   ProgressLine progress(!args.quiet, scene.tilt.max_box_angle_deg, scene.tilt.rate_deg_per_s);
   PackingReport packing_report;
   const Packing packing = packing_for(scene, args, packing_report, progress);
@@ -160,7 +163,7 @@ int run(const RunArgs& args) {
                            {"overrides", args.overrides},
                            {"engine", engine->name()},
                            {"engine_settings", engine->settings()},
-                           {"caveats", engine->caveats()},
+                           {"caveats", caveats},
                            {"material", scene.material.to_json()},
                            {"adhesion", scene.adhesion.to_json()},
                            {"packing", packing_report.to_json()},
