@@ -147,6 +147,53 @@ TEST_P(Checkpoints, ACheckpointOfAnotherRunOrOfAnotherPackingIsRefused) {
 
 INSTANTIATE_TEST_SUITE_P(BothEngines, Checkpoints, ::testing::Values("box2d", "dem"));
 
+// Frozen discs (tilt.freeze_below_depth_m) are chosen before the settling, while the tilt's
+// start snapshot exists only after it: a settling checkpoint of a frozen bed lists disc ids
+// that only the rebuilt model can check. It once failed to load ("a frozen disc id out of
+// range") and cost a 0.25 ms run of scene B1 its first hour.
+TEST(FrozenBedCheckpoints, ASettlingCheckpointResumesBitwiseAndAForeignDiscIdIsRefused) {
+  nlohmann::json j = checkpoint_scene();
+  j["tilt"]["freeze_below_depth_m"] = 0.02;
+  Fixture f(j);
+  const EngineMaker make = [&] { return make_engine("box2d", f.scene); };
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;  // the first checkpoint falls in the settling (as above)
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "frozen run";
+  std::string settling;
+  TiltHooks hooks;
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 1 written") settling = read_bytes(plan.file);
+  };
+  DiscSnapshot end_whole;
+  const TiltResult whole = run_tilt_test(f.scene, make, f.packing, hooks, plan, &end_whole);
+  ASSERT_GT(whole.frozen, 0u);
+  ASSERT_FALSE(settling.empty());
+  Checkpoint decoded = decode_checkpoint(settling, "settling.bin");
+  ASSERT_TRUE(decoded.state.settling);
+  ASSERT_EQ(decoded.state.frozen.size(), whole.frozen);
+
+  CheckpointPlan resume = plan;
+  resume.resume = CheckpointPlan::Source{settling, "settling.bin"};
+  DiscSnapshot end_resumed;
+  const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, {}, resume, &end_resumed);
+  expect_same_run(whole, resumed, end_whole, end_resumed);
+  EXPECT_EQ(resumed.frozen, whole.frozen);
+
+  // The same checkpoint naming one disc more than the model has.
+  decoded.state.frozen.push_back(static_cast<int>(end_whole.size()));
+  const auto engine = make();
+  CheckpointPlan foreign = plan;
+  foreign.resume = CheckpointPlan::Source{encode_checkpoint(plan.identity, f.packing, decoded.state, *engine), "foreign.bin"};
+  try {
+    run_tilt_test(f.scene, make, f.packing, {}, foreign);
+    ADD_FAILURE() << "a frozen disc id beyond the model was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("foreign.bin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frozen disc id out of range"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DemCheckpoints, DoNotChangeTheRunAtAll) {
   // The dem engine sums each disc's contacts in (i, j) order whatever its neighbour list
   // holds, so continuing on a rebuilt engine is bitwise continuing on the same one.

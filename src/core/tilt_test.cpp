@@ -196,6 +196,7 @@ class EngineSlot {
       throw InputError(source, "", "was written by engine " + c.engine_name + ", not " + e->name());
     }
     ReinforcementReport reinforcement = build_tilt_model(scene, *e, packing);
+    check_disc_ids(c, e->disc_count(), source);
     for (int id : c.state.frozen) e->fix_disc(id);
     for (int id : c.state.removed) e->remove_disc(id);
     BinaryReader in(c.engine_state, source);
