@@ -13,6 +13,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "analysis/analysis_recorder.h"
 #include "core/binary_io.h"
 #include "core/errors.h"
 #include "core/packing_cache.h"
@@ -194,6 +195,71 @@ TEST(FrozenBedCheckpoints, ASettlingCheckpointResumesBitwiseAndAForeignDiscIdIsR
   }
 }
 
+// The analysis recorder rides in the checkpoint (TiltHooks::save_observer): a run resumed
+// from a tilting checkpoint, with its tables holding rows written after that checkpoint
+// (as a killed run's would), writes the same tables and the same summary as the whole run.
+TEST(AnalysisCheckpoints, AResumedRunWritesTheSameTablesAndSummaryAsTheWholeRun) {
+  nlohmann::json j = checkpoint_scene();
+  j["analysis"] = {{"every_deg", 0.5}, {"regions", {{{"name", "toe"}, {"x_m", {0.0, 0.08}}, {"y_m", {0.0, 0.03}}}}}};
+  Fixture f(j);
+  const EngineMaker make = [&] { return make_engine("box2d", f.scene); };
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;  // checkpoint 1 in the settling, 2 after 1 deg of tilt, 3 after 2 deg
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "analysed run";
+  const std::string whole_dir = f.dir.file("whole"), resumed_dir = f.dir.file("resumed");
+  const std::vector<std::string> tables = {"cells.csv", "fabric.csv", "turnover.csv", "regions.csv"};
+  std::string tilting;
+  AnalysisRecorder whole_recorder(f.scene, whole_dir);
+  TiltHooks hooks;
+  hooks.on_frame = [&](const TiltFrame& frame) { whole_recorder.on_frame(frame); };
+  hooks.save_observer = [&] { return whole_recorder.save_state(); };
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 2 written") tilting = read_bytes(plan.file);
+    if (s == "checkpoint 3 written") {  // the tables of a run killed one checkpoint later
+      std::filesystem::create_directories(resumed_dir + "/analysis");
+      for (const std::string& t : tables) {
+        std::filesystem::copy_file(whole_dir + "/analysis/" + t + ".partial", resumed_dir + "/analysis/" + t + ".partial");
+      }
+    }
+  };
+  const TiltResult whole = run_tilt_test(f.scene, make, f.packing, hooks, plan);
+  nlohmann::json whole_summary = whole_recorder.finish(whole);
+  ASSERT_FALSE(tilting.empty());
+  ASSERT_TRUE(std::filesystem::exists(resumed_dir + "/analysis/cells.csv.partial")) << "fewer than three checkpoints";
+
+  AnalysisRecorder resumed_recorder(f.scene, resumed_dir);
+  TiltHooks resumed_hooks;
+  resumed_hooks.on_frame = [&](const TiltFrame& frame) { resumed_recorder.on_frame(frame); };
+  resumed_hooks.save_observer = [&] { return resumed_recorder.save_state(); };
+  resumed_hooks.load_observer = [&](const std::string& bytes, const std::string& source) {
+    resumed_recorder.load_state(bytes, source);
+  };
+  CheckpointPlan resume = plan;
+  resume.resume = CheckpointPlan::Source{tilting, "tilting.bin"};
+  const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, resumed_hooks, resume);
+  nlohmann::json resumed_summary = resumed_recorder.finish(resumed);
+  ASSERT_TRUE(whole.failure_angle_deg.has_value());
+  EXPECT_EQ(resumed.failure_angle_deg, whole.failure_angle_deg);
+
+  ASSERT_GE(whole_summary["states"].size(), 4u);  // start, every 0.5 deg, failure, end
+  for (const std::string& t : tables) {
+    EXPECT_EQ(read_bytes(resumed_dir + "/analysis/" + t), read_bytes(whole_dir + "/analysis/" + t)) << t;
+  }
+  whole_summary.erase("wall_time_s");  // the one number that depends on the processes
+  resumed_summary.erase("wall_time_s");
+  EXPECT_EQ(resumed_summary, whole_summary);
+
+  // The recorder's bytes of another scene's recorder (no regions table) are refused.
+  nlohmann::json no_regions = j;
+  no_regions["analysis"].erase("regions");
+  const Scene other = load_scene(test::write_scene(f.dir, no_regions, "other.json"));
+  AnalysisRecorder other_recorder(other, f.dir.file("other"));
+  const std::string recorder_bytes = decode_checkpoint(tilting, "tilting.bin").state.observer_state;
+  EXPECT_THROW(other_recorder.load_state(recorder_bytes, "tilting.bin"), InputError);
+  EXPECT_THROW(other_recorder.load_state(recorder_bytes.substr(0, recorder_bytes.size() / 2), "tilting.bin"), InputError);
+}
+
 TEST(DemCheckpoints, DoNotChangeTheRunAtAll) {
   // The dem engine sums each disc's contacts in (i, j) order whatever its neighbour list
   // holds, so continuing on a rebuilt engine is bitwise continuing on the same one.
@@ -222,7 +288,9 @@ nlohmann::json read_json(const std::string& file) { return nlohmann::json::parse
 
 TEST(KillAndResume, ARunKilledWithSigkillAndResumedGivesTheSameFailureAngleAndSeries) {
   test::TempDir dir("kill");
-  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  nlohmann::json analysed = checkpoint_scene();  // with an analysis block: its tables resume too
+  analysed["analysis"] = {{"every_deg", 1.0}};
+  const std::string scene = test::write_scene(dir, analysed);
   const std::string common = scene + " --engine box2d --quiet --cache-dir " + dir.file("cache") + " --checkpoint-every 0.5";
   ASSERT_EQ(run_cli("run " + common + " --out " + dir.file("whole")), 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("whole/checkpoint.bin")));  // removed once completed
@@ -257,6 +325,10 @@ TEST(KillAndResume, ARunKilledWithSigkillAndResumedGivesTheSameFailureAngleAndSe
   EXPECT_EQ(resumed.at("failure_angle_deg").get<double>(), whole.at("failure_angle_deg").get<double>());
   EXPECT_EQ(resumed.at("steps"), whole.at("steps"));
   EXPECT_EQ(read_bytes(out + "/series.csv"), read_bytes(dir.file("whole/series.csv")));
+  for (const char* table : {"cells.csv", "fabric.csv", "turnover.csv"}) {
+    EXPECT_EQ(read_bytes(out + "/analysis/" + table), read_bytes(dir.file("whole/analysis/") + table)) << table;
+  }
+  EXPECT_EQ(resumed.at("analysis").at("states"), whole.at("analysis").at("states"));
 }
 
 TEST(KillAndResume, UnsupportedOrMismatchedResumesExitWithCode2) {
@@ -265,12 +337,6 @@ TEST(KillAndResume, UnsupportedOrMismatchedResumesExitWithCode2) {
   const std::string common = scene + " --quiet --cache-dir " + dir.file("cache");
   // --resume needs the interval of the run it continues.
   EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("a") + " --resume"), 2);
-  // An analysis block's recorder is not checkpointed.
-  nlohmann::json analysed = checkpoint_scene();
-  analysed["analysis"] = nlohmann::json::object();
-  EXPECT_EQ(run_cli("run " + test::write_scene(dir, analysed, "an.json") + " --quiet --cache-dir " + dir.file("cache") +
-                    " --out " + dir.file("b") + " --checkpoint-every 1"),
-            2);
   // A corrupt checkpoint and a checkpoint of another run.
   std::filesystem::create_directories(dir.file("c"));
   test::write_text(dir.file("c/checkpoint.bin"), "not a checkpoint");

@@ -7,6 +7,8 @@
 
 #include "analysis/pictures.h"
 #include "analysis/vtk_writer.h"
+#include "core/binary_io.h"
+#include "core/tilt_checkpoint.h"
 
 namespace tiltbox {
 namespace {
@@ -43,29 +45,84 @@ void write_contacts_csv(const std::string& path, const std::vector<Contact>& con
   write_file_atomically(path, rows);
 }
 
+const char* const kCellsHeader =
+    "state,slope_deg,column,row,along0_m,along1_m,depth0_m,depth1_m,discs,contacts,sigma_xx_pa,sigma_yy_pa,"
+    "sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_to_surface_deg,tau_over_sigma_surface_plane,mobilized_friction_deg,"
+    "mean_displacement_m";
+const char* const kFabricHeader =
+    "state,slope_deg,bin_deg,alpha_lo_deg,m_alpha,theta_lo_deg,n_theta,n_theta_over_max,tau_over_sigma_theta";
+const char* const kTurnoverHeader = "from_state,to_state,theta_lo_deg,theta_hi_deg,generated,lost";
+const char* const kRegionsHeader =
+    "state,slope_deg,region,discs,sigma_xx_pa,sigma_yy_pa,sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_direction_deg,"
+    "sigma1_to_surface_deg";
+// Names the recorder's part of a checkpoint, so bytes of anything else are refused.
+const char* const kStateTag = "analysis-recorder-1";
+
+void put_contacts(BinaryWriter& out, const std::vector<Contact>& contacts) {
+  out.put(static_cast<std::uint64_t>(contacts.size()));
+  for (const Contact& c : contacts) {
+    out.put(c.a);
+    out.put(static_cast<std::uint8_t>(c.b.kind));
+    out.put(c.b.index);
+    out.put(c.point);
+    out.put(c.normal);
+    out.put(c.branch);
+    out.put(c.normal_force);
+    out.put(c.tangential_force);
+    out.put(static_cast<std::uint8_t>(c.sliding));
+    out.put(c.rolling_moment);
+    out.put(c.adhesion_force);
+    out.put(c.age_s);
+  }
+}
+
+std::vector<Contact> get_contacts(BinaryReader& in) {
+  const auto n = in.get<std::uint64_t>();
+  std::vector<Contact> contacts;
+  for (std::uint64_t k = 0; k < n; ++k) {  // a corrupt count runs into the end of the bytes
+    Contact c;
+    c.a = in.get<int>();
+    const auto kind = in.get<std::uint8_t>();
+    if (kind > static_cast<std::uint8_t>(BodyRef::Kind::Segment)) in.fail("a contact with an unknown body kind");
+    c.b.kind = static_cast<BodyRef::Kind>(kind);
+    c.b.index = in.get<int>();
+    c.point = in.get_vec2();
+    c.normal = in.get_vec2();
+    c.branch = in.get_vec2();
+    c.normal_force = in.get<double>();
+    c.tangential_force = in.get<double>();
+    c.sliding = in.get<std::uint8_t>() != 0;
+    c.rolling_moment = in.get<double>();
+    c.adhesion_force = in.get<double>();
+    c.age_s = in.get<double>();
+    contacts.push_back(c);
+  }
+  return contacts;
+}
+
 }  // namespace
 
 AnalysisRecorder::AnalysisRecorder(const Scene& scene, const std::string& out_dir)
     : scene_(scene), dir_(out_dir + "/analysis") {
   std::filesystem::create_directories(dir_);
-  cells_csv_ = std::make_unique<CsvWriter>(
-      dir_ + "/cells.csv",
-      "state,slope_deg,column,row,along0_m,along1_m,depth0_m,depth1_m,discs,contacts,sigma_xx_pa,sigma_yy_pa,"
-      "sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_to_surface_deg,tau_over_sigma_surface_plane,mobilized_friction_deg,"
-      "mean_displacement_m");
-  fabric_csv_ = std::make_unique<CsvWriter>(
-      dir_ + "/fabric.csv", "state,slope_deg,bin_deg,alpha_lo_deg,m_alpha,theta_lo_deg,n_theta,n_theta_over_max,tau_over_sigma_theta");
-  turnover_csv_ = std::make_unique<CsvWriter>(
-      dir_ + "/turnover.csv", "from_state,to_state,theta_lo_deg,theta_hi_deg,generated,lost");
   files_ = {"analysis/cells.csv", "analysis/fabric.csv", "analysis/turnover.csv"};
-  if (!scene.analysis.regions.empty()) {
-    regions_csv_ = std::make_unique<CsvWriter>(
-        dir_ + "/regions.csv",
-        "state,slope_deg,region,discs,sigma_xx_pa,sigma_yy_pa,sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_direction_deg,"
-        "sigma1_to_surface_deg");
-    files_.push_back("analysis/regions.csv");
-  }
+  if (!scene.analysis.regions.empty()) files_.push_back("analysis/regions.csv");
   next_analysis_box_deg_ = scene.tilt.initial_box_angle_deg + scene.analysis.every_deg;
+}
+
+// Opened when tilting begins (fresh) or when a run resumes (keeping the rows the
+// checkpoint counted), never at construction: a resumed run must not truncate them first.
+void AnalysisRecorder::open_tables(const std::vector<std::size_t>* keep_rows) {
+  std::size_t t = 0;
+  auto open = [&](const char* file, const char* header) {
+    const std::string path = dir_ + "/" + file;
+    return keep_rows ? std::make_unique<CsvWriter>(path, header, (*keep_rows)[t++]) : std::make_unique<CsvWriter>(path, header);
+  };
+  cells_csv_ = open("cells.csv", kCellsHeader);
+  fabric_csv_ = open("fabric.csv", kFabricHeader);
+  turnover_csv_ = open("turnover.csv", kTurnoverHeader);
+  if (!scene_.analysis.regions.empty()) regions_csv_ = open("regions.csv", kRegionsHeader);
+  started_ = true;
 }
 
 std::string AnalysisRecorder::state_name(const std::string& label, double slope_deg) const {
@@ -81,6 +138,7 @@ void AnalysisRecorder::on_frame(const TiltFrame& frame) {
     case TiltFrame::Moment::Start:
       surface_ = frame.surface;
       start_discs_ = frame.start;
+      open_tables(nullptr);
       analyse(frame, "start");
       break;
     case TiltFrame::Moment::Failure:
@@ -100,16 +158,22 @@ void AnalysisRecorder::on_frame(const TiltFrame& frame) {
   }
 }
 
+StateAnalysis AnalysisRecorder::analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now,
+                                         const std::string& label, double slope_deg, double box_deg) const {
+  const AnalysisInputs in{contacts, now, start_discs_, surface_, scene_.box.length, scene_.rod_length,
+                          scene_.failure.threshold_m};
+  StateAnalysis a = analyse_state(scene_.analysis, in);
+  a.label = label;
+  a.slope_deg = slope_deg;
+  a.box_deg = box_deg;
+  return a;
+}
+
 void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label) {
   const auto wall_start = std::chrono::steady_clock::now();
   std::vector<Contact> contacts;
   frame.engine.contacts(contacts);
-  AnalysisInputs in{contacts, frame.now, frame.start, frame.surface, scene_.box.length, scene_.rod_length,
-                    scene_.failure.threshold_m};
-  StateAnalysis a = analyse_state(scene_.analysis, in);
-  a.label = label;
-  a.slope_deg = frame.record.slope_angle_deg;
-  a.box_deg = frame.record.box_angle_deg;
+  StateAnalysis a = analysed(contacts, frame.now, label, frame.record.slope_angle_deg, frame.record.box_angle_deg);
   const std::string name = state_name(label, a.slope_deg);
 
   for (const CellMeasure& m : a.cells) {
@@ -138,7 +202,7 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
                      "," + exact(n_over_max[b]) + "," + exact(a.fabric.theta_stress_ratio[b]));
   }
   if (previous_) {
-    const ContactTurnover t = contact_turnover(previous_->region_contacts, a.region_contacts, a.fabric.bin_deg);
+    const ContactTurnover t = contact_turnover(previous_->analysis.region_contacts, a.region_contacts, a.fabric.bin_deg);
     for (std::size_t b = 0; b < t.generated.size(); ++b) {
       const double lo = -90.0 + static_cast<double>(b) * a.fabric.bin_deg;
       turnover_csv_->row(previous_name_ + "," + name + "," + exact(lo) + "," + exact(lo + a.fabric.bin_deg) + "," +
@@ -168,39 +232,33 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
   nlohmann::json summary = a.summary_json();
   summary["state"] = name;
   states_.push_back(summary);
-  if (label == "start") start_ = a;
-  if (label == "failure") {
-    failure_ = a;
-    failure_discs_ = frame.now;
-  }
-  if (label == "end") {
-    end_ = a;
-    end_discs_ = frame.now;
-  }
+  KeptState kept{std::move(a), std::move(contacts), frame.now};
+  if (label == "start") start_ = kept;
+  if (label == "failure") failure_ = kept;
+  if (label == "end") end_ = kept;
   previous_name_ = name;
-  previous_ = std::move(a);
+  previous_ = std::move(kept);
   wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 }
 
 nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
   const auto wall_start = std::chrono::steady_clock::now();
-  cells_csv_->close();
-  fabric_csv_->close();
-  turnover_csv_->close();
-  if (regions_csv_) regions_csv_->close();
+  for (const auto* table : {&cells_csv_, &fabric_csv_, &turnover_csv_, &regions_csv_}) {
+    if (*table) (*table)->close();
+  }
   if (scene_.output.pictures) {
     const BoxOutline box{scene_.box.length, scene_.box.height};
     if (failure_) {
       draw_displacement_field(dir_ + "/displacement-failure.png",
-                              scene_.name + ": displacement at failure (" + fixed2(failure_->slope_deg) + " deg)",
-                              failure_discs_, start_discs_, box, surface_);
+                              scene_.name + ": displacement at failure (" + fixed2(failure_->analysis.slope_deg) + " deg)",
+                              failure_->discs, start_discs_, box, surface_);
       files_.push_back("analysis/displacement-failure.png");
     }
     if (end_) {
       draw_displacement_field(dir_ + "/displacement-end.png",
-                              scene_.name + ": displacement at the end of the run (" + fixed2(end_->slope_deg) +
+                              scene_.name + ": displacement at the end of the run (" + fixed2(end_->analysis.slope_deg) +
                                   " deg), slip surface " + result.slip_surface.shape,
-                              end_discs_, start_discs_, box, surface_, &result.slip_surface);
+                              end_->discs, start_discs_, box, surface_, &result.slip_surface);
       files_.push_back("analysis/displacement-end.png");
     }
     draw_curve(dir_ + "/displacement-vs-angle.png", scene_.name + ": watched surface displacement while tilting",
@@ -209,20 +267,22 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
     files_.push_back("analysis/displacement-vs-angle.png");
     std::vector<LabelledHistogram> n_theta;
     for (const auto* s : {&start_, &failure_, &end_}) {
-      if (*s) n_theta.push_back({(*s)->label + " " + fixed2((*s)->slope_deg) + " deg",
-                                 normalised_by_max((*s)->fabric.theta_counts)});
+      if (*s) n_theta.push_back({(*s)->analysis.label + " " + fixed2((*s)->analysis.slope_deg) + " deg",
+                                 normalised_by_max((*s)->analysis.fabric.theta_counts)});
     }
     draw_theta_histograms(dir_ + "/n-theta.png", scene_.name + ": contacts by contact angle, N(theta)/N_max",
                           "N(theta) / N_max", scene_.analysis.bin_deg, n_theta);
     files_.push_back("analysis/n-theta.png");
     // Fig. 8 over the whole tilt to failure (or to the end): the turnover of one record
     // interval holds only a handful of contacts.
-    const std::optional<StateAnalysis>& later = failure_ ? failure_ : end_;
-    if (start_ && later) {
-      const ContactTurnover t = contact_turnover(start_->region_contacts, later->region_contacts, scene_.analysis.bin_deg);
+    const std::optional<KeptState>& later_kept = failure_ ? failure_ : end_;
+    if (start_ && later_kept) {
+      const StateAnalysis& first = start_->analysis;
+      const StateAnalysis& later = later_kept->analysis;
+      const ContactTurnover t = contact_turnover(first.region_contacts, later.region_contacts, scene_.analysis.bin_deg);
       draw_theta_histograms(dir_ + "/turnover.png",
-                            scene_.name + ": contacts generated and lost from the start to " + later->label + " (" +
-                                fixed2(start_->slope_deg) + " to " + fixed2(later->slope_deg) + " deg)",
+                            scene_.name + ": contacts generated and lost from the start to " + later.label + " (" +
+                                fixed2(first.slope_deg) + " to " + fixed2(later.slope_deg) + " deg)",
                             "contacts", scene_.analysis.bin_deg, {{"generated N_g", t.generated}, {"lost N_d", t.lost}});
       files_.push_back("analysis/turnover.png");
     }
@@ -234,10 +294,96 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
     j.update(slid_layer(a, result.slip_surface.max_depth_m, scene_.analysis.internal_friction_deg).to_json());
     return j;
   };
-  if (failure_) out["at_failure"] = with_slid_layer(*failure_);
-  if (end_) out["at_end"] = with_slid_layer(*end_);
-  if (start_) out["at_start"] = start_->summary_json();
+  if (failure_) out["at_failure"] = with_slid_layer(failure_->analysis);
+  if (end_) out["at_end"] = with_slid_layer(end_->analysis);
+  if (start_) out["at_start"] = start_->analysis.summary_json();
   return out;
+}
+
+std::string AnalysisRecorder::save_state() const {
+  BinaryWriter out;
+  out.put_string(kStateTag);
+  out.put(static_cast<std::uint8_t>(started_));
+  if (!started_) return out.bytes();  // still settling: nothing analysed, no table open
+  std::vector<std::size_t> rows;
+  for (const auto* table : {&cells_csv_, &fabric_csv_, &turnover_csv_, &regions_csv_}) {
+    if (*table) rows.push_back((*table)->rows());
+  }
+  out.put_vector(rows);
+  out.put_string(nlohmann::json(states_).dump());
+  out.put(static_cast<std::uint64_t>(files_.size()));
+  for (const std::string& f : files_) out.put_string(f);
+  out.put_string(previous_name_);
+  out.put(next_analysis_box_deg_);
+  out.put_vector(slope_deg_);
+  out.put_vector(displacement_m_);
+  put_snapshot(out, start_discs_);
+  out.put(surface_.height_at_toe);
+  out.put(surface_.inclination_deg);
+  out.put(wall_time_s_);
+  for (const auto* kept : {&previous_, &start_, &failure_, &end_}) {
+    out.put(static_cast<std::uint8_t>(kept->has_value()));
+    if (!*kept) continue;
+    const StateAnalysis& a = (*kept)->analysis;
+    out.put_string(a.label);
+    out.put(a.slope_deg);
+    out.put(a.box_deg);
+    put_contacts(out, (*kept)->contacts);
+    put_snapshot(out, (*kept)->discs);
+  }
+  return out.bytes();
+}
+
+void AnalysisRecorder::load_state(const std::string& bytes, const std::string& source) {
+  BinaryReader in(bytes, source);
+  if (in.get_string() != kStateTag) in.fail("no analysis recorder state of this version");
+  if (in.get<std::uint8_t>() == 0) {
+    if (!in.at_end()) in.fail("bytes after the analysis recorder's state");
+    return;  // checkpointed while settling: the recorder starts with the tilt, as in a fresh run
+  }
+  const std::vector<std::size_t> rows = in.get_vector<std::size_t>();
+  if (rows.size() != (scene_.analysis.regions.empty() ? 3u : 4u)) in.fail("another set of analysis tables");
+  try {
+    states_ = nlohmann::json::parse(in.get_string()).get<std::vector<nlohmann::json>>();
+  } catch (const nlohmann::json::exception&) {
+    in.fail("an unreadable list of analysed states");
+  }
+  const auto file_count = in.get<std::uint64_t>();
+  files_.clear();
+  for (std::uint64_t k = 0; k < file_count; ++k) files_.push_back(in.get_string());
+  previous_name_ = in.get_string();
+  next_analysis_box_deg_ = in.get<double>();
+  slope_deg_ = in.get_vector<double>();
+  displacement_m_ = in.get_vector<double>();
+  start_discs_ = get_snapshot(in);
+  surface_.height_at_toe = in.get<double>();
+  surface_.inclination_deg = in.get<double>();
+  wall_time_s_ = in.get<double>();
+  for (auto* kept : {&previous_, &start_, &failure_, &end_}) {
+    kept->reset();
+    if (in.get<std::uint8_t>() == 0) continue;
+    const std::string label = in.get_string();
+    const double slope_deg = in.get<double>();
+    const double box_deg = in.get<double>();
+    std::vector<Contact> contacts = get_contacts(in);
+    DiscSnapshot discs = get_snapshot(in);
+    if (discs.size() != start_discs_.size()) in.fail("an analysed state of another model");
+    for (const Contact& c : contacts) {
+      const std::size_t b = static_cast<std::size_t>(c.b.index);
+      if (c.a < 0 || static_cast<std::size_t>(c.a) >= discs.size() || c.b.index < 0 ||
+          (c.b.kind == BodyRef::Kind::Disc && b >= discs.size())) {
+        in.fail("a contact of a disc the model does not have");
+      }
+    }
+    StateAnalysis a = analysed(contacts, discs, label, slope_deg, box_deg);
+    *kept = KeptState{std::move(a), std::move(contacts), std::move(discs)};
+  }
+  if (!in.at_end()) in.fail("bytes after the analysis recorder's state");
+  try {
+    open_tables(&rows);
+  } catch (const std::runtime_error& e) {
+    throw InputError(source, "", e.what());
+  }
 }
 
 }  // namespace tiltbox

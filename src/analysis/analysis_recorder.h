@@ -25,20 +25,40 @@ class AnalysisRecorder {
   /// summary for result.json's "analysis".
   nlohmann::json finish(const TiltResult& result);
 
+  /// Its state for a checkpoint (TiltHooks::save_observer): the tables' row counts, the
+  /// curve so far, and the states that later ones are compared with, kept as the contacts
+  /// and discs they were analysed from, so a resumed run re-analyses them to the same bits.
+  std::string save_state() const;
+  /// Continues from save_state's bytes (TiltHooks::load_observer): each table keeps the
+  /// rows written up to the checkpoint. An InputError naming `source` if they do not fit.
+  void load_state(const std::string& bytes, const std::string& source);
+
  private:
+  // A state kept for later comparison (turnover, pictures, the summary), with what it
+  // was analysed from.
+  struct KeptState {
+    StateAnalysis analysis;
+    std::vector<Contact> contacts;
+    DiscSnapshot discs;
+  };
+
+  void open_tables(const std::vector<std::size_t>* keep_rows);
+  StateAnalysis analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now, const std::string& label,
+                         double slope_deg, double box_deg) const;
   void analyse(const TiltFrame& frame, const std::string& label);
   std::string state_name(const std::string& label, double slope_deg) const;
 
   const Scene& scene_;
   std::string dir_;
+  bool started_ = false;  ///< tilting has begun: the tables are open
   std::unique_ptr<CsvWriter> cells_csv_, fabric_csv_, turnover_csv_, regions_csv_;
   std::vector<nlohmann::json> states_;
   std::vector<std::string> files_;
-  std::optional<StateAnalysis> previous_, start_, failure_, end_;
+  std::optional<KeptState> previous_, start_, failure_, end_;
   std::string previous_name_;
   double next_analysis_box_deg_ = 0.0;
   std::vector<double> slope_deg_, displacement_m_;  ///< the watched displacement curve
-  DiscSnapshot start_discs_, failure_discs_, end_discs_;
+  DiscSnapshot start_discs_;                        ///< displacements are measured from it
   SurfaceLine surface_;
   double wall_time_s_ = 0.0;  ///< spent analysing and writing, reported so its cost is seen
 };

@@ -187,11 +187,6 @@ int run(const RunArgs& args) {
   CheckpointPlan plan;
   const std::string checkpoint_file = out_dir + "/checkpoint.bin";
   if (args.checkpoint_every_deg > 0.0 || args.resume) {
-    if (scene.analysis.enabled) {
-      throw InputError(scene.file, "/analysis",
-                       "--checkpoint-every and --resume do not work with an analysis block yet (the analysis "
-                       "recorder's state is not checkpointed); run without either, or without the block");
-    }
     if (args.resume && args.checkpoint_every_deg <= 0.0) {
       throw InputError(scene.file, "", "--resume needs the --checkpoint-every of the run it continues");
     }
@@ -236,6 +231,8 @@ int run(const RunArgs& args) {
   if (scene.analysis.enabled) {
     analysis = std::make_unique<AnalysisRecorder>(scene, out_dir);
     hooks.on_frame = [&](const TiltFrame& f) { analysis->on_frame(f); };
+    hooks.save_observer = [&] { return analysis->save_state(); };
+    hooks.load_observer = [&](const std::string& bytes, const std::string& source) { analysis->load_state(bytes, source); };
   }
 
   DiscSnapshot final_state;

@@ -57,6 +57,7 @@ CsvWriter::CsvWriter(const std::string& path, const std::string& header, std::si
                              " complete rows, the checkpoint " + std::to_string(keep_rows));
   }
   in.close();
+  rows_ = rows;
   write_file_atomically(partial, kept);
   out_.open(partial, std::ios::app);
   if (!out_) throw std::runtime_error("cannot write " + partial);
@@ -66,7 +67,10 @@ CsvWriter::~CsvWriter() {
   if (!closed_) out_.close();  // left as NAME.partial: the run did not finish
 }
 
-void CsvWriter::row(const std::string& line) { out_ << line << '\n' << std::flush; }
+void CsvWriter::row(const std::string& line) {
+  out_ << line << '\n' << std::flush;
+  ++rows_;
+}
 
 void CsvWriter::close() {
   if (closed_) return;

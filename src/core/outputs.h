@@ -28,10 +28,12 @@ class CsvWriter {
   ~CsvWriter();
   void row(const std::string& line);
   void close();
+  std::size_t rows() const { return rows_; }  ///< below the header, kept ones included
 
  private:
   std::string path_;
   std::ofstream out_;
+  std::size_t rows_ = 0;
   bool closed_ = false;
 };
 

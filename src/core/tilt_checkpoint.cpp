@@ -8,7 +8,9 @@ namespace {
 
 // The format's name and version; a file without it is not a tiltbox checkpoint, and one
 // of another version is refused rather than misread.
-constexpr char kMagic[] = "tiltbox-checkpoint-3";
+constexpr char kMagic[] = "tiltbox-checkpoint-4";
+
+}  // namespace
 
 void put_snapshot(BinaryWriter& out, const DiscSnapshot& s) {
   out.put_vector(s.position);
@@ -36,8 +38,6 @@ DiscSnapshot get_snapshot(BinaryReader& in) {
   }
   return s;
 }
-
-}  // namespace
 
 void check_disc_ids(const Checkpoint& c, std::size_t discs, const std::string& source) {
   const auto check = [&](const std::vector<int>& ids, const char* what) {
@@ -86,6 +86,7 @@ std::string encode_checkpoint(const std::string& identity, const Packing& packin
   out.put(s.wall_time_s);
   out.put(s.cpu_time_s);
   out.put(s.checkpoints_written);
+  out.put_string(s.observer_state);
 
   out.put_string(engine.name());
   BinaryWriter engine_out;
@@ -131,6 +132,7 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source
   s.wall_time_s = in.get<double>();
   s.cpu_time_s = in.get<double>();
   s.checkpoints_written = in.get<std::uint64_t>();
+  s.observer_state = in.get_string();
   c.engine_name = in.get_string();
   c.engine_state = in.get_string();
   if (!in.at_end()) in.fail("bytes after the engine state");

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/binary_io.h"
 #include "core/engine.h"
 #include "core/packing.h"
 #include "core/slope_geometry.h"
@@ -45,6 +46,7 @@ struct TiltState {
   double wall_time_s = 0.0;                    ///< spent before this state, all processes
   double cpu_time_s = 0.0;                     ///< the same in CPU time (user + system, all threads)
   std::uint64_t checkpoints_written = 0;
+  std::string observer_state;                  ///< TiltHooks::save_observer's bytes, if set
 };
 
 struct Checkpoint {
@@ -54,6 +56,10 @@ struct Checkpoint {
   std::string engine_name;
   std::string engine_state;   ///< Engine::save_state's bytes
 };
+
+/// A disc snapshot as checkpoint bytes, and back (an InputError if the arrays disagree).
+void put_snapshot(BinaryWriter& out, const DiscSnapshot& snapshot);
+DiscSnapshot get_snapshot(BinaryReader& in);
 
 /// The bytes of a checkpoint of `engine` in `state`.
 std::string encode_checkpoint(const std::string& identity, const Packing& packing, const TiltState& state,

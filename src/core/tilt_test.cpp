@@ -276,6 +276,7 @@ class TiltRun {
     st_.wall_time_s = wall_now();
     st_.cpu_time_s = cpu_now();
     ++st_.checkpoints_written;
+    if (hooks_.save_observer) st_.observer_state = hooks_.save_observer();
     const std::string bytes = encode_checkpoint(plan_.identity, packing_, st_, *engine_);
     write_file_atomically(plan_.file, bytes);
     // Continue exactly as a run resumed from this file would.
@@ -321,6 +322,7 @@ class TiltRun {
     }
     result_.reinforcement = engine_.rebuild(scene_, packing_, c, plan_.resume->source).to_json();
     st_ = c.state;
+    if (hooks_.load_observer) hooks_.load_observer(st_.observer_state, plan_.resume->source);
     wall_before_ = st_.wall_time_s;
     cpu_before_ = st_.cpu_time_s;
     result_.resumed_at_record = st_.angles.size();

@@ -93,6 +93,12 @@ struct TiltHooks {
   /// At the start of tilting, every record, the failure record and the last one (which may
   /// coincide: a frame is passed once, with its most specific moment). Unset: costs nothing.
   std::function<void(const TiltFrame&)> on_frame;
+  /// The state of what watches the run through on_frame (the analysis recorder), carried
+  /// in each checkpoint: save_observer's bytes are written with it, and load_observer gets
+  /// them back (with the checkpoint's name, for messages) when a run resumes. Unset:
+  /// nothing is carried.
+  std::function<std::string()> save_observer;
+  std::function<void(const std::string& bytes, const std::string& source)> load_observer;
 };
 
 /// Checkpoints of a tilt test. Every `every_deg` of box tilt (rounded to whole records)
