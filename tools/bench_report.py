@@ -91,13 +91,19 @@ def summarize(runs):
             "ms_per_step": 1000.0 * statistics.median(w / s for w, s in zip(walls, steps)),
             "experiment": by_seed[min(by_seed)]["reference"].get("experiment_deg"),
         })
-    rows.sort(key=lambda r: r["wall"])
+    # Cost is CPU time where every run of the study recorded it (other jobs disturb it
+    # least on a shared machine), else wall time (binaries before cpu_time_s existed).
+    use_cpu = all(r["cpu"] is not None for r in rows)
+    for r in rows:
+        r["cost"] = r["cpu"] if use_cpu else r["wall"]
+        r["cost_kind"] = "CPU" if use_cpu else "wall"
+    rows.sort(key=lambda r: r["cost"])
     return rows
 
 
 def pareto(rows):
     front, best = [], float("inf")
-    for r in rows:  # sorted by wall time
+    for r in rows:  # sorted by cost
         if r["mean_abs"] is not None and r["mean_abs"] < best:
             front.append(r["setting"])
             best = r["mean_abs"]
@@ -116,14 +122,15 @@ def plot(studies, png):
         pts = [r for r in rows if r["mean_abs"] is not None]
         if not pts:
             continue
-        line = ax.plot([r["wall"] for r in pts], [r["mean_abs"] for r in pts], "o", label=name)[0]
+        label = f"{name} ({rows[0]['cost_kind']} time)"
+        line = ax.plot([r["cost"] for r in pts], [r["mean_abs"] for r in pts], "o", label=label)[0]
         for r in pts:
-            ax.annotate(r["setting"], (r["wall"], r["mean_abs"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            ax.annotate(r["setting"], (r["cost"], r["mean_abs"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
         front = [r for r in pts if r["setting"] in pareto(rows)]
-        ax.plot([r["wall"] for r in front], [r["mean_abs"] for r in front], "-", color=line.get_color(), alpha=0.5)
+        ax.plot([r["cost"] for r in front], [r["mean_abs"] for r in front], "-", color=line.get_color(), alpha=0.5)
     ax.axhline(TOLERANCE_DEG, color="grey", ls="--", lw=0.8)
     ax.set_xscale("log")
-    ax.set_xlabel("median wall time per run (s, 2-core machine, shared)")
+    ax.set_xlabel("median CPU time per run (s; wall where the legend says so; 2-core machine, shared)")
     ax.set_ylabel("mean |failure angle - reference| over seeds (deg)")
     ax.set_title("Run time against error (paired by packing seed)")
     ax.legend(fontsize=8)
@@ -143,10 +150,13 @@ def main():
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
              "rewrites this page from the runs). Each setting runs the scene on several packing seeds; its",
              "error is the paired difference to the reference setting (the finest value of every axis at",
-             "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Wall",
-             "times are medians over the seeds, measured with two runs sharing the machine's two cores",
-             "(and sometimes a build): compare them within a study, not with other pages.",
-             f"The chosen default is the fastest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
+             "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Times",
+             "are medians over the seeds, measured with two or more runs sharing the machine's two cores",
+             "(and sometimes a build): compare them within a study, not with other pages. Cost, for the",
+             "Pareto front and the choice, is CPU time where every run of a study recorded it (the jobs",
+             "sharing the cores disturb it least) and wall time otherwise (runs of binaries that did not",
+             "record it); each study says which.",
+             f"The chosen default is the cheapest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
@@ -170,6 +180,7 @@ def main():
             lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                       "on the same seeds. They say how far each setting moves the angle from the current default, "
                       "not how far either is from converged, and no default is chosen from them.", ""]
+        lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""]
         lines += [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         front = pareto(rows)
@@ -201,9 +212,10 @@ def main():
         if ref_name != "ref":
             lines.append("No default is chosen: the reference has not run.")
         elif ok:
-            best = min(ok, key=lambda r: r["wall"])
+            best = min(ok, key=lambda r: r["cost"])
             lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} within {TOLERANCE_DEG} deg of the "
-                         f"reference: **{best['setting']}** ({best['overrides']}), median {best['wall']:.0f} s per run, "
+                         f"reference: **{best['setting']}** ({best['overrides']}), median {best['cost']:.0f} s of "
+                         f"{best['cost_kind']} time per run, "
                          f"mean |error| {best['mean_abs']:.2f} deg over {best['paired_seeds']} seeds.")
         else:
             lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
