@@ -1,7 +1,6 @@
 #include "core/tilt_checkpoint.h"
 
 #include "core/binary_io.h"
-#include "core/errors.h"
 
 namespace tiltbox {
 namespace {
@@ -37,21 +36,6 @@ DiscSnapshot get_snapshot(BinaryReader& in) {
     in.fail("disc arrays of unequal length");
   }
   return s;
-}
-
-void check_disc_ids(const Checkpoint& c, std::size_t discs, const std::string& source) {
-  const auto check = [&](const std::vector<int>& ids, const char* what) {
-    for (int id : ids) {
-      if (id < 0 || static_cast<std::size_t>(id) >= discs) {
-        throw InputError(source, "", std::string("corrupt or incompatible checkpoint: a ") + what +
-                                         " disc id out of range (" + std::to_string(id) + " of " +
-                                         std::to_string(discs) + " discs)");
-      }
-    }
-  };
-  check(c.state.watched, "watched");
-  check(c.state.frozen, "frozen");
-  check(c.state.removed, "removed");
 }
 
 std::string encode_checkpoint(const std::string& identity, const Packing& packing, const TiltState& s,
@@ -137,11 +121,6 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source
   c.engine_state = in.get_string();
   if (!in.at_end()) in.fail("bytes after the engine state");
 
-  // Disc ids index the model's discs, the packing's and any nail's or strip's. Their count
-  // is known here only once the tilt has begun (the start snapshot); a settling checkpoint,
-  // which may already list frozen discs, is checked against the rebuilt model instead
-  // (check_disc_ids).
-  if (s.start.size() != 0) check_disc_ids(c, s.start.size(), source);
   if (s.watched_displacement.size() != s.watched.size()) in.fail("a displacement per watched disc missing");
   if (s.angles.size() != s.statistics.size()) in.fail("records of unequal length");
   if (s.settle_done > s.settle_steps) in.fail("more settling done than the run has");

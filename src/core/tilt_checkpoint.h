@@ -65,10 +65,8 @@ DiscSnapshot get_snapshot(BinaryReader& in);
 std::string encode_checkpoint(const std::string& identity, const Packing& packing, const TiltState& state,
                               const Engine& engine);
 /// Reads a checkpoint; a short, corrupt or foreign file is an InputError naming `source`.
+/// Its disc ids are checked when a model is rebuilt from it (tilt_test.cpp): only the model
+/// knows how many discs it has (the packing's, a nail's or a strip's).
 Checkpoint decode_checkpoint(const std::string& bytes, const std::string& source);
-/// An InputError naming `source` unless every disc id `c` lists (watched, frozen, removed)
-/// is one of a model's `discs` ids. decode_checkpoint applies it once the tilt has begun;
-/// a settling checkpoint is checked against the model rebuilt for it.
-void check_disc_ids(const Checkpoint& c, std::size_t discs, const std::string& source);
 
 }  // namespace tiltbox

@@ -178,6 +178,24 @@ ContactStatistics from_plain(const TiltStartStatistics& c) {
   return s;
 }
 
+// Every disc id a checkpoint lists (watched, frozen, removed) must be one of the rebuilt
+// model's. Checked here, not when decoding: a settling checkpoint may already list frozen
+// discs while its start snapshot, the only disc count the file holds, is still empty.
+void check_disc_ids(const Checkpoint& c, std::size_t discs, const std::string& source) {
+  const auto check = [&](const std::vector<int>& ids, const char* what) {
+    for (int id : ids) {
+      if (id < 0 || static_cast<std::size_t>(id) >= discs) {
+        throw InputError(source, "", std::string("corrupt or incompatible checkpoint: a ") + what +
+                                         " disc id out of range (" + std::to_string(id) + " of " +
+                                         std::to_string(discs) + " discs)");
+      }
+    }
+  };
+  check(c.state.watched, "watched");
+  check(c.state.frozen, "frozen");
+  check(c.state.removed, "removed");
+}
+
 // The engine of a run: the caller's, or (with checkpoints) one rebuilt from each checkpoint.
 class EngineSlot {
  public:
