@@ -317,6 +317,23 @@ TEST(DemInertiaScaling, DividesEveryAccelerationByTheScale) {
   EXPECT_NEAR(-a / (2.0 / 3.0 * g * std::sin(deg_to_rad(theta)) / S), 1.0, 0.01);
 }
 
+TEST(DemInertiaScaling, SlowsTheProtocolOnlyWhenAskedToRestoreTheTimeScale) {
+  // Accelerations are 1/S of the unscaled ones, so the unscaled motion takes sqrt(S) times
+  // longer; restore_time_scale asks the tilt to take that much longer too.
+  DemSettings scaled = scaled_inertia(100.0, 0.1);
+  EXPECT_EQ(DemEngine(model_with_damping(0.5), scaled, kRadius).time_dilation(), 1.0);
+  scaled.restore_time_scale = true;
+  EXPECT_EQ(DemEngine(model_with_damping(0.5), scaled, kRadius).time_dilation(), 10.0);
+  DemSettings paper;
+  paper.restore_time_scale = true;  // S = 1: nothing to restore
+  EXPECT_EQ(DemEngine(model_with_damping(0.5), paper, kRadius).time_dilation(), 1.0);
+  const TiltSpec slowed = TiltSpec{}.slowed_by(10.0);
+  EXPECT_DOUBLE_EQ(slowed.rate_deg_per_s, TiltSpec{}.rate_deg_per_s / 10.0);
+  EXPECT_DOUBLE_EQ(slowed.settle_time_s, TiltSpec{}.settle_time_s * 10.0);
+  EXPECT_DOUBLE_EQ(slowed.hold_time_s, TiltSpec{}.hold_time_s * 10.0);
+  EXPECT_EQ(slowed.max_box_angle_deg, TiltSpec{}.max_box_angle_deg);  // angles stay
+}
+
 TEST(DemInertiaScaling, LengthensThePapersOverdampedCriticalStepAlmostByTheScale) {
   // Table 2, the lightest type II disc (1.6 mm): the dashpot limits the step to about
   // 2 m / eta, so a heavier m lengthens it nearly in proportion until the spring takes over.

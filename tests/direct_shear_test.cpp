@@ -102,6 +102,17 @@ TEST(DirectShear, BadScenesNameTheFileAndPath) {
       EXPECT_NE(what.find(std::string("bad-shear.json: ") + c.path), std::string::npos) << what;
     }
   }
+  // The dem engine's restored time scale belongs to tilt tests: refused before any work.
+  nlohmann::json slowed = small_shear_scene();
+  slowed["engines"]["dem"]["inertia_scale"] = 100.0;
+  slowed["engines"]["dem"]["restore_time_scale"] = true;
+  try {
+    run_small(slowed, "dem");
+    ADD_FAILURE() << "restore_time_scale accepted in a direct shear test";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("small-shear.json: /engines/dem/restore_time_scale"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

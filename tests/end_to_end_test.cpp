@@ -149,6 +149,31 @@ TEST(EndToEnd, CommandLineWritesResultAndSeries) {
   EXPECT_TRUE(nlohmann::json::parse(again)["packing"]["from_cache"].get<bool>());
 }
 
+TEST(EndToEnd, RestoringTheTimeScaleIsTheSlowerTiltSpelledOut) {
+  // A scene that ships inertia scaling with restore_time_scale runs exactly the run of the
+  // same scaling with the tilt rate divided and the settling multiplied by hand (S100eq).
+  test::TempDir dir("dilation");
+  nlohmann::json doc = test::small_scene();
+  doc["engines"]["dem"] = {{"stiffness_scale", 0.001}, {"inertia_scale", 100.0}, {"threads", 1}};
+  nlohmann::json restored = doc;
+  restored["engines"]["dem"]["restore_time_scale"] = true;
+  nlohmann::json by_hand = doc;
+  by_hand["tilt"]["rate_deg_per_s"] = 0.4;
+  by_hand["tilt"]["settle_time_s"] = 5.0;
+  const std::string cache = " --engine dem --quiet --cache-dir " + dir.file("cache");
+  ASSERT_EQ(run_cli("run " + test::write_scene(dir, restored, "a.json") + cache + " --out " + dir.file("a")), 0);
+  ASSERT_EQ(run_cli("run " + test::write_scene(dir, by_hand, "b.json") + cache + " --out " + dir.file("b")), 0);
+  auto read = [&](const std::string& out) { return nlohmann::json::parse(std::ifstream(dir.file(out + "/result.json"))); };
+  const nlohmann::json a = read("a"), b = read("b");
+  ASSERT_TRUE(a["failure_angle_deg"].is_number());
+  EXPECT_EQ(a["failure_angle_deg"], b["failure_angle_deg"]);
+  EXPECT_EQ(a["steps"], b["steps"]);
+  EXPECT_EQ(a["tilt"]["rate_deg_per_s"], 0.4);  // result.json states the tilt that was run
+  EXPECT_EQ(a["tilt"]["settle_time_s"], 5.0);
+  EXPECT_EQ(a["tilt"]["time_dilation"], 10.0);
+  EXPECT_EQ(b["tilt"]["time_dilation"], 1.0);
+}
+
 // The analysis observes and never steers: the same run with it gives the same angle, and
 // writes its tables, pictures and ParaView files; without it nothing of it is written.
 TEST(EndToEnd, AnalysisWritesItsFilesAndLeavesTheRunUnchanged) {

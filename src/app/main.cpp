@@ -119,12 +119,14 @@ int bench(const RunArgs& args, long long steps) {
 // dem engine's contact law (after its stiffness scaling and time step).
 int export_scene(const RunArgs& args, const std::string& format, long long steps) {
   if (format != "lammps") throw InputError("--format", "", "unknown export format \"" + format + "\" (known: lammps)");
-  const Scene scene = load_scene(args.scene_file, parse_overrides(args.overrides));
-  validate_engine_settings(scene);
+  const Scene given = load_scene(args.scene_file, parse_overrides(args.overrides));
+  validate_engine_settings(given);
+  const auto dem = make_engine("dem", given);
+  Scene scene = given;  // the protocol on the dem engine's clock, as `tiltbox run` runs it
+  scene.tilt = given.tilt.slowed_by(dem->time_dilation());
   ProgressLine progress(!args.quiet, 0.0, 1.0);
   PackingReport report;
   const Packing packing = packing_for(scene, args, report, progress);
-  const auto dem = make_engine("dem", scene);
   const nlohmann::json s = dem->settings();
   LammpsContactLaw law;
   law.time_step_s = dem->time_step();
@@ -133,6 +135,8 @@ int export_scene(const RunArgs& args, const std::string& format, long long steps
   law.eta_n = s.at("eta_n_per_rod_Ns_per_m").get<double>();
   law.eta_s = s.at("eta_s_per_rod_Ns_per_m").get<double>();
   law.mu = scene.material.friction_coefficient();
+  law.inertia_scale = s.at("inertia_scale").get<double>();
+  law.skin_m = s.at("skin_fraction").get<double>() * scene.smallest_diameter();
   const std::string dir = args.out_dir.empty() ? "runs/" + scene.name + "-lammps" : args.out_dir;
   std::filesystem::create_directories(dir);
   const LammpsExport e = export_lammps(scene, packing, law, dir, steps);
@@ -146,9 +150,13 @@ int run(const RunArgs& args) {
   if (is_direct_shear_document(document)) {
     return run_direct_shear_scene(document, args.scene_file, args.overrides, args.engine, args.out_dir, args.quiet);
   }
-  const Scene scene = read_scene(document, args.scene_file);
-  validate_engine_settings(scene);
-  auto engine = make_engine(args.engine, scene);
+  const Scene given = read_scene(document, args.scene_file);
+  validate_engine_settings(given);
+  auto engine = make_engine(args.engine, given);
+  // An engine that slows its own dynamics (dem inertia scaling with restore_time_scale)
+  // runs the protocol on its clock; everything below sees the tilt that is run.
+  Scene scene = given;
+  scene.tilt = given.tilt.slowed_by(engine->time_dilation());
   const std::string out_dir = args.out_dir.empty() ? "runs/" + scene.name + "-" + args.engine : args.out_dir;
   std::filesystem::create_directories(out_dir);
 
@@ -180,7 +188,8 @@ int run(const RunArgs& args) {
                             {{"initial_box_angle_deg", scene.tilt.initial_box_angle_deg},
                              {"rate_deg_per_s", scene.tilt.rate_deg_per_s},
                              {"max_box_angle_deg", scene.tilt.max_box_angle_deg},
-                             {"settle_time_s", scene.tilt.settle_time_s}}}};
+                             {"settle_time_s", scene.tilt.settle_time_s},
+                             {"time_dilation", engine->time_dilation()}}}};
 
   // Checkpoints: OUT/checkpoint.bin, tied to this exact run (scene after overrides,
   // engine and its settings, interval); removed once the run has completed.

@@ -356,6 +356,12 @@ DirectShearScene read_direct_shear_scene(const nlohmann::json& document, const s
 
 DirectShearResult run_direct_shear(const DirectShearScene& scene, const EngineMaker& make_engine,
                                    const EngineMaker& make_deposition_engine, const StatusSink& status) {
+  // A slowed clock (Engine::time_dilation) is a tilt protocol's; the shear loading is
+  // written in the rods' time and would be run too fast for the scaled inertia.
+  if (const auto probe = make_engine(); probe->time_dilation() != 1.0) {
+    throw InputError(scene.base.file, "/engines/" + probe->name() + "/restore_time_scale",
+                     "slows the tilt protocol; a direct shear test has no tilt (leave it false)");
+  }
   DirectShearResult result;
   result.packing = deposit_sample(scene, make_deposition_engine, result.packing_report, status);
   BoxSpec region;

@@ -94,6 +94,10 @@ class Engine {
   /// sentence each saying what was measured and where: result.json lists them and the run
   /// prints them. Empty when nothing in force is known to bias the answer.
   virtual std::vector<std::string> caveats() const { return {}; }
+  /// Model seconds that stand for one second of the scene's protocol: an engine whose
+  /// dynamics it slows on purpose (the dem engine's inertia scaling with
+  /// restore_time_scale) asks for the tilt to be slowed alike (TiltSpec::slowed_by).
+  virtual double time_dilation() const { return 1.0; }
 
   // --- building the model; ids are dense, in insertion order, and never reused
   virtual int add_disc(const DiscSpec& disc) = 0;

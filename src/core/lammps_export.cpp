@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/outputs.h"
 #include "core/slope_geometry.h"
@@ -47,6 +48,9 @@ class WallRecorder final : public Engine {
 
 LammpsExport export_lammps(const Scene& scene, const Packing& packing, const LammpsContactLaw& law,
                            const std::string& dir, long long run_steps) {
+  if (!(law.time_step_s > 0.0) || !(law.skin_m > 0.0) || !(law.inertia_scale >= 1.0)) {
+    throw std::invalid_argument("export_lammps: the law needs a time step, a skin and an inertia scale >= 1");
+  }
   if (scene.material.rolling_friction > 0.0) {
     // gran/hooke/history has no rolling resistance; pair granular's "rolling sds" has, but
     // with its own stiffness convention: not exported until that mapping is verified.
@@ -62,7 +66,9 @@ LammpsExport export_lammps(const Scene& scene, const Packing& packing, const Lam
 
   // LAMMPS' atom_style sphere takes a density per atom and computes m = rho_file (4/3) pi r^3;
   // rho_file = 3 rho L / (4 r) makes that the rod's mass rho pi r^2 L.
-  auto density_for = [&](double r) { return 3.0 * scene.material.density * scene.rod_length / (4.0 * r); };
+  // With inertia scaling every mass is S times the rod's (LammpsContactLaw::inertia_scale).
+  const double S = law.inertia_scale;
+  auto density_for = [&](double r) { return S * 3.0 * scene.material.density * scene.rod_length / (4.0 * r); };
   double x_lo = -0.1, x_hi = scene.box.length + 0.1, y_lo = -0.1, y_hi = 2.0 * scene.box.height;
   std::ostringstream data;
   data << "LAMMPS data file: tiltbox scene " << scene.name << " (SI units, per rod of " << scene.rod_length
@@ -76,7 +82,7 @@ LammpsExport export_lammps(const Scene& scene, const Packing& packing, const Lam
     const double r = packing.radius[i];
     data << id << " 1 " << exact(2.0 * r) << ' ' << exact(density_for(r)) << ' ' << exact(packing.centre[i].x())
          << ' ' << exact(packing.centre[i].y()) << " 0\n";
-    mass_sum += scene.material.density * kPi * r * r * scene.rod_length;
+    mass_sum += S * scene.material.density * kPi * r * r * scene.rod_length;
     r_mean += r;
   }
   for (const DiscSpec& d : walls.discs) {
@@ -107,7 +113,7 @@ LammpsExport export_lammps(const Scene& scene, const Packing& packing, const Lam
      << "pair_style      gran/hooke/history " << exact(law.kn) << ' ' << exact(law.ks) << ' ' << exact(out.gamma_n)
      << ' ' << exact(out.gamma_t) << ' ' << exact(law.mu) << " 1\n"
      << "pair_coeff      * *\n"
-     << "neighbor        " << exact(0.5 * scene.smallest_diameter()) << " bin\n"
+     << "neighbor        " << exact(law.skin_m) << " bin\n"
      << "neigh_modify    delay 0 every 1 check yes exclude type 2 2\n"
      << "timestep        " << exact(dt) << "\n"
      << "fix             integrate mobile nve/sphere disc\n"
@@ -118,7 +124,7 @@ LammpsExport export_lammps(const Scene& scene, const Packing& packing, const Lam
      << "variable        settle equal " << settle << "\n"
      << "variable        angle equal v_a0+v_rate*dt*(step>v_settle)*(step-v_settle)\n"
      << "variable        gx equal -sin(v_angle*PI/180)\nvariable        gy equal -cos(v_angle*PI/180)\n"
-     << "fix             grav mobile gravity " << exact(scene.gravity) << " vector v_gx v_gy 0.0\n"
+     << "fix             grav mobile gravity " << exact(scene.gravity / S) << " vector v_gx v_gy 0.0\n"
      << "thermo_style    custom step time v_angle ke atoms\n";
   if (run_steps > 0) {
     in << "thermo          " << std::max<long long>(1, run_steps / 10) << "\nrun             " << run_steps << "\n";

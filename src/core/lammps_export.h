@@ -15,6 +15,14 @@ struct LammpsContactLaw {
   double kn = 0.0, ks = 0.0;        ///< N/m per rod
   double eta_n = 0.0, eta_s = 0.0;  ///< N s/m per rod
   double mu = 0.0;
+  /// The dem engine's inertia scaling S: LAMMPS then integrates the same scaled equations
+  /// (masses and inertias times S, gravity / S so the weight is the rod's, damping matched
+  /// at the scaled mean pair). Without it LAMMPS would take the scaled model's long step
+  /// with the true masses and blow up.
+  double inertia_scale = 1.0;
+  /// The neighbour list's skin, m: the dem engine's (skin_fraction of the smallest
+  /// diameter), so both codes list the same pairs and rebuild at the same drift.
+  double skin_m = 0.0;
 };
 
 struct LammpsExport {

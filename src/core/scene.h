@@ -60,6 +60,16 @@ struct TiltSpec {
   /// settling: a shallow slide does not need the deep wedge to move (an economy whose
   /// error on the failure angle is measured in docs/economy.md). Absent: every disc moves.
   std::optional<double> freeze_below_depth_m;
+
+  /// The same protocol in a time `factor` times slower (Engine::time_dilation): the rate
+  /// divided, the settling and hold times multiplied; angles unchanged.
+  TiltSpec slowed_by(double factor) const {
+    TiltSpec slowed = *this;
+    slowed.rate_deg_per_s /= factor;
+    slowed.settle_time_s *= factor;
+    slowed.hold_time_s *= factor;
+    return slowed;
+  }
 };
 
 struct FailureSpec {

@@ -45,6 +45,7 @@ DemSettings DemSettings::read(JsonReader& r) {
   s.allow_unstable_time_step = r.boolean_or("allow_unstable_time_step", false);
   s.stiffness_scale = r.number_or("stiffness_scale", s.stiffness_scale, Range::closed(1e-8, 1e4));
   s.inertia_scale = r.number_or("inertia_scale", s.inertia_scale, Range::closed(1.0, 1e6));
+  s.restore_time_scale = r.boolean_or("restore_time_scale", s.restore_time_scale);
   s.skin_fraction = r.number_or("skin_fraction", s.skin_fraction, Range::closed(0.01, 2.0));
   s.threads = static_cast<int>(r.integer_or("threads", 0, 0, 1024));
   r.finish();
@@ -57,6 +58,7 @@ nlohmann::json DemSettings::to_json() const {
           {"allow_unstable_time_step", allow_unstable_time_step},
           {"stiffness_scale", stiffness_scale},
           {"inertia_scale", inertia_scale},
+          {"restore_time_scale", restore_time_scale},
           {"skin_fraction", skin_fraction},
           {"threads", threads}};
 }
@@ -102,6 +104,10 @@ std::vector<std::string> DemEngine::caveats() const {
                   "(docs/dem-engine.md)");
   }
   return out;
+}
+
+double DemEngine::time_dilation() const {
+  return settings_.restore_time_scale ? std::sqrt(settings_.inertia_scale) : 1.0;
 }
 
 nlohmann::json DemEngine::settings() const {

@@ -29,6 +29,12 @@ struct DemSettings {
   /// by sqrt(this); the paper's overdamped contacts let the critical step grow almost as
   /// this (docs/dem-engine.md). 1 = the paper.
   double inertia_scale = 1.0;
+  /// With inertia scaling, slow the protocol by sqrt(inertia_scale) as well (tilt rate
+  /// divided, settling and hold times multiplied): the scaled equations are then the
+  /// paper's in a time sqrt(S) slower, with every dashpot divided by sqrt(S), and the tilt
+  /// sees the unscaled model's time scale. Without it a scaled slope reads late, as under
+  /// a faster tilt (docs/dem-engine.md, settings S100 against S100eq).
+  bool restore_time_scale = false;
   double skin_fraction = 0.25;         ///< Verlet skin, fraction of the smallest disc diameter
   /// 0 = all of OpenMP's threads once the model holds kParallelFrom discs, one below:
   /// a small model's step is too short to pay for a thread team (and idle teams of two
@@ -49,6 +55,7 @@ class DemEngine final : public Engine {
   nlohmann::json settings() const override;
   double time_step() const override { return dt_; }
   std::vector<std::string> caveats() const override;
+  double time_dilation() const override;
   double critical_time_step() const { return dt_critical_; }
   const dem::ContactLaw& law() const { return law_; }
 
