@@ -18,7 +18,7 @@ namespace tiltbox {
 class JsonReader;
 
 struct DemSettings {
-  static constexpr std::size_t kParallelFrom = 1000;  ///< discs from which threads=0 means all
+  static constexpr std::size_t kParallelFrom = 10000;  ///< discs from which threads=0 means all
 
   double time_step_fraction = 0.2;     ///< of the critical time step
   std::optional<double> time_step_s;   ///< explicit step instead of the fraction
@@ -37,8 +37,9 @@ struct DemSettings {
   bool restore_time_scale = false;
   double skin_fraction = 0.25;         ///< Verlet skin, fraction of the smallest disc diameter
   /// 0 = all of OpenMP's threads once the model holds kParallelFrom discs, one below:
-  /// a small model's step is too short to pay for a thread team (and idle teams of two
-  /// runs on one machine spin against each other).
+  /// a small model's step is too short to pay for a thread team (A1's 2,679 discs ran
+  /// 1.6 times slower on two threads than on one; docs/dem-engine.md), and idle teams of
+  /// two runs on one machine spin against each other.
   int threads = 0;
 
   static DemSettings read(JsonReader& block);
