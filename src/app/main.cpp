@@ -90,6 +90,14 @@ Packing packing_for(const Scene& scene, const RunArgs& args, PackingReport& repo
                          [&](const std::string& s) { progress.status(s); });
 }
 
+// The scene with its tilt protocol on the engine's clock: an engine that slows its own
+// dynamics (dem inertia scaling with restore_time_scale) is tilted as much slower.
+Scene on_engine_clock(const Scene& given, const Engine& engine) {
+  Scene scene = given;
+  scene.tilt = given.tilt.slowed_by(engine.time_dilation());
+  return scene;
+}
+
 // `tiltbox bench`: the engine's bare step rate on the scene's settled packing.
 int bench(const RunArgs& args, long long steps) {
   const Scene scene = load_scene(args.scene_file, parse_overrides(args.overrides));
@@ -122,8 +130,7 @@ int export_scene(const RunArgs& args, const std::string& format, long long steps
   const Scene given = load_scene(args.scene_file, parse_overrides(args.overrides));
   validate_engine_settings(given);
   const auto dem = make_engine("dem", given);
-  Scene scene = given;  // the protocol on the dem engine's clock, as `tiltbox run` runs it
-  scene.tilt = given.tilt.slowed_by(dem->time_dilation());
+  const Scene scene = on_engine_clock(given, *dem);  // as `tiltbox run` runs it
   ProgressLine progress(!args.quiet, 0.0, 1.0);
   PackingReport report;
   const Packing packing = packing_for(scene, args, report, progress);
@@ -153,10 +160,7 @@ int run(const RunArgs& args) {
   const Scene given = read_scene(document, args.scene_file);
   validate_engine_settings(given);
   auto engine = make_engine(args.engine, given);
-  // An engine that slows its own dynamics (dem inertia scaling with restore_time_scale)
-  // runs the protocol on its clock; everything below sees the tilt that is run.
-  Scene scene = given;
-  scene.tilt = given.tilt.slowed_by(engine->time_dilation());
+  const Scene scene = on_engine_clock(given, *engine);  // everything below sees the tilt that is run
   const std::string out_dir = args.out_dir.empty() ? "runs/" + scene.name + "-" + args.engine : args.out_dir;
   std::filesystem::create_directories(out_dir);
 
