@@ -356,16 +356,24 @@ TEST(DemInertiaScaling, LengthensThePapersOverdampedCriticalStepAlmostByTheScale
   EXPECT_THROW(DemEngine(m, scaled_inertia(0.5, 0.2), r), std::invalid_argument);
 }
 
-TEST(DemInertiaScaling, IsFlaggedAsACaveatOnlyTogetherWithRollingResistance) {
-  // Validated on frictional discs only (docs/dem-engine.md): with rolling resistance the run
-  // goes on, and says so, naming the setting and the measured bias.
+TEST(DemInertiaScaling, IsRefusedWithRollingResistanceUnlessAllowedAndThenACaveat) {
+  // Validated on frictional discs only (docs/dem-engine.md): with rolling resistance it is
+  // refused, naming the measured bias; allowed explicitly, the run says so.
   ContactModel frictional = model_with_damping(0.7, 0.3);
   ContactModel rolling = frictional;
   rolling.rolling_friction = 0.06;
   const double r = 0.0015;
   EXPECT_TRUE(DemEngine(frictional, scaled_inertia(100.0, 0.2), r).caveats().empty());
   EXPECT_TRUE(DemEngine(rolling, DemSettings{}, r).caveats().empty());
-  const std::vector<std::string> caveats = DemEngine(rolling, scaled_inertia(100.0, 0.2), r).caveats();
+  try {
+    DemEngine refused(rolling, scaled_inertia(100.0, 0.2), r);
+    ADD_FAILURE() << "inertia scaling with rolling resistance accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1.89 deg"), std::string::npos) << e.what();
+  }
+  DemSettings allowed = scaled_inertia(100.0, 0.2);
+  allowed.allow_biased_inertia_scaling = true;
+  const std::vector<std::string> caveats = DemEngine(rolling, allowed, r).caveats();
   ASSERT_EQ(caveats.size(), 1u);
   EXPECT_NE(caveats[0].find("inertia_scale"), std::string::npos) << caveats[0];
   EXPECT_NE(caveats[0].find("rolling resistance"), std::string::npos) << caveats[0];
@@ -447,6 +455,23 @@ TEST(DemEngine, TimeStepAboveCriticalIsRefused) {
   scene["engines"]["dem"]["allow_unstable_time_step"] = true;
   const Scene forced = load_scene(test::write_scene(dir, scene, "forced.json"));
   EXPECT_NO_THROW(make_engine("dem", forced));
+}
+
+TEST(DemEngine, ASceneShippingInertiaScalingRefusesTheCalibratedPreset) {
+  // B1 ships inertia_scale 100 for the paper's material; switching its preset to the
+  // calibrated one must stop the run, not bias it (exit 2 on the command line).
+  test::TempDir dir("dem-biased");
+  nlohmann::json scene = test::small_scene();
+  scene["engines"]["dem"] = {{"stiffness_scale", 0.01}, {"inertia_scale", 100.0}, {"restore_time_scale", true}};
+  EXPECT_NO_THROW(make_engine("dem", load_scene(test::write_scene(dir, scene))));
+  scene["material"] = "rods-calibrated";
+  try {
+    make_engine("dem", load_scene(test::write_scene(dir, scene, "calibrated.json")));
+    FAIL() << "accepted inertia scaling with rolling resistance";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("calibrated.json: /engines/dem: inertia_scale"), std::string::npos)
+        << err.what();
+  }
 }
 
 }  // namespace

@@ -46,6 +46,7 @@ DemSettings DemSettings::read(JsonReader& r) {
   s.stiffness_scale = r.number_or("stiffness_scale", s.stiffness_scale, Range::closed(1e-8, 1e4));
   s.inertia_scale = r.number_or("inertia_scale", s.inertia_scale, Range::closed(1.0, 1e6));
   s.restore_time_scale = r.boolean_or("restore_time_scale", s.restore_time_scale);
+  s.allow_biased_inertia_scaling = r.boolean_or("allow_biased_inertia_scaling", s.allow_biased_inertia_scaling);
   s.skin_fraction = r.number_or("skin_fraction", s.skin_fraction, Range::closed(0.01, 2.0));
   s.threads = static_cast<int>(r.integer_or("threads", 0, 0, 1024));
   r.finish();
@@ -59,6 +60,7 @@ nlohmann::json DemSettings::to_json() const {
           {"stiffness_scale", stiffness_scale},
           {"inertia_scale", inertia_scale},
           {"restore_time_scale", restore_time_scale},
+          {"allow_biased_inertia_scaling", allow_biased_inertia_scaling},
           {"skin_fraction", skin_fraction},
           {"threads", threads}};
 }
@@ -67,6 +69,13 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
     : model_(model), settings_(settings), smallest_radius_(smallest_radius) {
   if (!(smallest_radius > 0.0)) throw std::invalid_argument("DemEngine: smallest radius must be > 0");
   if (!(settings.inertia_scale >= 1.0)) throw std::invalid_argument("DemEngine: inertia scale must be >= 1");
+  if (settings.inertia_scale > 1.0 && model.rolling_friction > 0.0 && !settings.allow_biased_inertia_scaling) {
+    throw std::invalid_argument(
+        "inertia_scale " + std::to_string(settings.inertia_scale) + " with rolling resistance (mu_r " +
+        std::to_string(model.rolling_friction) +
+        ") is refused: on A1 rods-calibrated, seed 1, it failed 1.89 deg below inertia_scale 1 "
+        "(docs/dem-engine.md). Set inertia_scale to 1, or allow_biased_inertia_scaling to run it anyway");
+  }
   const double L = model.rod_length;
   const double s = settings.stiffness_scale;
   law_.kn = model.kn * L * s;

@@ -35,6 +35,11 @@ struct DemSettings {
   /// sees the unscaled model's time scale. Without it a scaled slope reads late, as under
   /// a faster tilt (docs/dem-engine.md, settings S100 against S100eq).
   bool restore_time_scale = false;
+  /// Inertia scaling with rolling resistance is refused (it read 1.89 deg low on A1
+  /// rods-calibrated): a scene that ships the scaling for the paper's material must not
+  /// turn a calibrated run biased unnoticed. This runs it anyway, for studies of the bias;
+  /// the run then lists it under caveats.
+  bool allow_biased_inertia_scaling = false;
   double skin_fraction = 0.25;         ///< Verlet skin, fraction of the smallest disc diameter
   /// 0 = all of OpenMP's threads once the model holds kParallelFrom discs, one below:
   /// a small model's step is too short to pay for a thread team (A1's 2,679 discs ran
