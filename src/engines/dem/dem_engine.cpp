@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -34,6 +35,13 @@ inline void start_of_contact(double overlap, double& du_n, double& du_s) {
 inline Vec2 force_on_i(const auto& p) {
   const Vec2 t(-p.normal.y(), p.normal.x());
   return (p.adhesion - p.force.fn) * p.normal - p.force.fs * t;  // adhesion pulls i towards j
+}
+
+// A setting as a person writes it ("100", "0.0545"), for messages.
+std::string brief(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
 }
 
 }  // namespace
@@ -71,8 +79,8 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
   if (!(settings.inertia_scale >= 1.0)) throw std::invalid_argument("DemEngine: inertia scale must be >= 1");
   if (settings.inertia_scale > 1.0 && model.rolling_friction > 0.0 && !settings.allow_biased_inertia_scaling) {
     throw std::invalid_argument(
-        "inertia_scale " + std::to_string(settings.inertia_scale) + " with rolling resistance (mu_r " +
-        std::to_string(model.rolling_friction) +
+        "inertia_scale " + brief(settings.inertia_scale) + " with rolling resistance (mu_r " +
+        brief(model.rolling_friction) +
         ") is refused: on A1 rods-calibrated, seed 1, it failed 1.89 deg below inertia_scale 1 "
         "(docs/dem-engine.md). Set inertia_scale to 1, or allow_biased_inertia_scaling to run it anyway");
   }
@@ -106,8 +114,8 @@ std::vector<std::string> DemEngine::caveats() const {
   // rolling resistance the rolling dashpot carries part of the resistance, and it weakens
   // as the scaled run's velocities drop.
   if (settings_.inertia_scale > 1.0 && law_.mu_r > 0.0) {
-    out.push_back("inertia_scale " + std::to_string(settings_.inertia_scale) +
-                  " with rolling resistance (mu_r " + std::to_string(law_.mu_r) +
+    out.push_back("inertia_scale " + brief(settings_.inertia_scale) +
+                  " with rolling resistance (mu_r " + brief(law_.mu_r) +
                   "): on A1 rods-calibrated, seed 1, inertia_scale 100 with the time scale restored failed "
                   "1.89 deg below inertia_scale 1; the scaling is validated only without rolling resistance "
                   "(docs/dem-engine.md)");
