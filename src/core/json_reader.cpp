@@ -22,13 +22,6 @@ std::string shown(const nlohmann::json& v) {
   return s;
 }
 
-std::string format_number(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
-
 std::string describe(const Range& r) {
   const bool has_lo = std::isfinite(r.lo);
   const bool has_hi = std::isfinite(r.hi);
@@ -49,6 +42,13 @@ bool inside(const Range& r, double x) {
 }
 
 }  // namespace
+
+std::string format_number(double x) {
+  std::ostringstream os;
+  os.precision(10);
+  os << x;
+  return os.str();
+}
 
 JsonReader::JsonReader(const nlohmann::json& value, std::string file, std::string path)
     : value_(&value), file_(std::move(file)), path_(std::move(path)) {}

@@ -28,6 +28,9 @@ struct Range {
   static Range any() { return {}; }
 };
 
+/// A number as a person writes it ("100", "0.0545"; up to 10 significant digits), for messages.
+std::string format_number(double x);
+
 /// Reads one JSON value at a known path of a known file.
 class JsonReader {
  public:

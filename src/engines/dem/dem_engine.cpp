@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -37,11 +36,12 @@ inline Vec2 force_on_i(const auto& p) {
   return (p.adhesion - p.force.fn) * p.normal - p.force.fs * t;  // adhesion pulls i towards j
 }
 
-// A setting as a person writes it ("100", "0.0545"), for messages.
-std::string brief(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
+// What inertia scaling with rolling resistance was measured to do, for the refusal and,
+// when allowed, the caveat.
+std::string inertia_rolling_bias(double inertia_scale, double mu_r) {
+  return "inertia_scale " + format_number(inertia_scale) + " with rolling resistance (mu_r " + format_number(mu_r) +
+         "): on A1 rods-calibrated, seed 1, inertia_scale 100 with the time scale restored failed 1.89 deg below "
+         "inertia_scale 1; the scaling is validated only without rolling resistance (docs/dem-engine.md)";
 }
 
 }  // namespace
@@ -78,11 +78,9 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
   if (!(smallest_radius > 0.0)) throw std::invalid_argument("DemEngine: smallest radius must be > 0");
   if (!(settings.inertia_scale >= 1.0)) throw std::invalid_argument("DemEngine: inertia scale must be >= 1");
   if (settings.inertia_scale > 1.0 && model.rolling_friction > 0.0 && !settings.allow_biased_inertia_scaling) {
-    throw std::invalid_argument(
-        "inertia_scale " + brief(settings.inertia_scale) + " with rolling resistance (mu_r " +
-        brief(model.rolling_friction) +
-        ") is refused: on A1 rods-calibrated, seed 1, it failed 1.89 deg below inertia_scale 1 "
-        "(docs/dem-engine.md). Set inertia_scale to 1, or allow_biased_inertia_scaling to run it anyway");
+    throw std::invalid_argument(inertia_rolling_bias(settings.inertia_scale, model.rolling_friction) +
+                                ". It is refused: set inertia_scale to 1, or allow_biased_inertia_scaling to "
+                                "run it anyway");
   }
   const double L = model.rod_length;
   const double s = settings.stiffness_scale;
@@ -114,11 +112,7 @@ std::vector<std::string> DemEngine::caveats() const {
   // rolling resistance the rolling dashpot carries part of the resistance, and it weakens
   // as the scaled run's velocities drop.
   if (settings_.inertia_scale > 1.0 && law_.mu_r > 0.0) {
-    out.push_back("inertia_scale " + brief(settings_.inertia_scale) +
-                  " with rolling resistance (mu_r " + brief(law_.mu_r) +
-                  "): on A1 rods-calibrated, seed 1, inertia_scale 100 with the time scale restored failed "
-                  "1.89 deg below inertia_scale 1; the scaling is validated only without rolling resistance "
-                  "(docs/dem-engine.md)");
+    out.push_back(inertia_rolling_bias(settings_.inertia_scale, law_.mu_r));
   }
   return out;
 }
