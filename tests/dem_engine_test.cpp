@@ -408,29 +408,56 @@ TEST(DemEngine, ShearSpringSurvivesANeighbourListRebuild) {
   EXPECT_EQ(rebuilt[0].normal_force, plain[0].normal_force);
 }
 
-TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
-  auto run = [](int threads) {
-    DemSettings s = fine_steps(0.2);
-    s.threads = threads;
-    ContactModel m = model_with_damping(0.5, 0.3);
-    m.eta_s = m.eta_n;
-    DemEngine e(m, s, kRadius);
-    e.add_segment({Vec2(0, 0), Vec2(0.1, 0), 0.3});
-    for (int k = 0; k < 200; ++k) {
-      const double r = k % 3 == 0 ? 0.0045 : kRadius;
-      e.add_disc({Vec2(0.006 + 0.0095 * (k % 10) + 0.001 * (k / 10 % 2), 0.006 + 0.0095 * (k / 10)), r, false});
-    }
-    e.set_gravity(Vec2(-1.0, -9.81));
-    for (int i = 0; i < 5000; ++i) e.step();
-    DiscSnapshot snap;
-    e.snapshot(snap);
-    return snap;
-  };
-  const DiscSnapshot one = run(1), two = run(2);
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(one.position[i].x(), two.position[i].x()) << i;
-    ASSERT_EQ(one.position[i].y(), two.position[i].y()) << i;
+// A 200-disc heap settling on a floor, stepped 5,000 times; rows of ten discs, so with
+// threads the runs of pairs are cut between rows and pairs cross into the next run.
+Vec2 heap_start(int k) { return Vec2(0.006 + 0.0095 * (k % 10) + 0.001 * (k / 10 % 2), 0.006 + 0.0095 * (k / 10)); }
+
+DiscSnapshot heap_after_steps(int threads, double skin_fraction) {
+  DemSettings s = fine_steps(0.2);
+  s.threads = threads;
+  s.skin_fraction = skin_fraction;
+  ContactModel m = model_with_damping(0.5, 0.3);
+  m.eta_s = m.eta_n;
+  DemEngine e(m, s, kRadius);
+  e.add_segment({Vec2(0, 0), Vec2(0.1, 0), 0.3});
+  for (int k = 0; k < 200; ++k) {
+    const double r = k % 3 == 0 ? 0.0045 : kRadius;
+    e.add_disc({heap_start(k), r, false});
   }
+  e.set_gravity(Vec2(-1.0, -9.81));
+  for (int i = 0; i < 5000; ++i) e.step();
+  DiscSnapshot snap;
+  e.snapshot(snap);
+  return snap;
+}
+
+void expect_bitwise_equal(const DiscSnapshot& a, const DiscSnapshot& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.position[i].x(), b.position[i].x()) << what << ", disc " << i;
+    ASSERT_EQ(a.position[i].y(), b.position[i].y()) << what << ", disc " << i;
+    ASSERT_EQ(a.velocity[i].x(), b.velocity[i].x()) << what << ", disc " << i;
+    ASSERT_EQ(a.velocity[i].y(), b.velocity[i].y()) << what << ", disc " << i;
+    ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << what << ", disc " << i;
+  }
+}
+
+TEST(DemEngine, ResultsDoNotDependOnTheThreadCount) {
+  const DiscSnapshot one = heap_after_steps(1, 0.25);
+  // The heap has moved: the comparison is not between two copies of the start.
+  double moved = 0.0;
+  for (int k = 0; k < 200; ++k) moved = std::max(moved, (one.position[static_cast<std::size_t>(k)] - heap_start(k)).norm());
+  EXPECT_GT(moved, 1e-3);
+  expect_bitwise_equal(one, heap_after_steps(2, 0.25), "2 threads");
+  expect_bitwise_equal(one, heap_after_steps(3, 0.25), "3 threads");
+}
+
+TEST(DemEngine, ResultsDoNotDependOnTheNeighbourSkin) {
+  // The skin decides which pairs are candidates and how often the list is rebuilt, never a
+  // force: every touching pair is listed, and a candidate that does not touch adds zeros.
+  const DiscSnapshot quarter = heap_after_steps(1, 0.25);
+  expect_bitwise_equal(quarter, heap_after_steps(1, 0.05), "skin 0.05");
+  expect_bitwise_equal(quarter, heap_after_steps(1, 1.0), "skin 1.0");
 }
 
 TEST(DemEngine, DefaultThreadsStaySerialForASmallModel) {

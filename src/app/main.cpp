@@ -58,6 +58,24 @@ std::string build_fingerprint() {
   return hex;
 }
 
+// FNV-1a of the discs' positions and velocities, bit for bit: runs that claim the same
+// results (other thread counts, another neighbour skin) must print the same digest after
+// the same steps.
+std::string state_digest(const Engine& engine) {
+  DiscSnapshot s;
+  engine.snapshot(s);
+  std::string bytes;
+  const auto append = [&bytes](const auto& values) {
+    bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof values[0]);
+  };
+  append(s.position);
+  append(s.velocity);
+  append(s.angular_velocity);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(bytes)));
+  return hex;
+}
+
 std::string format_angle(const std::optional<double>& a) {
   if (!a) return "none";
   char buf[32];
@@ -118,7 +136,8 @@ int bench(const RunArgs& args, long long steps) {
                               {"steps", steps},
                               {"wall_time_s", wall},
                               {"particle_steps_per_s", static_cast<double>(packing.size()) * static_cast<double>(steps) / wall},
-                              {"contacts", engine->touching_contact_count()}};
+                              {"contacts", engine->touching_contact_count()},
+                              {"state_digest", state_digest(*engine)}};
   std::cout << out.dump() << std::endl;
   return 0;
 }

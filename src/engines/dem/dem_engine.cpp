@@ -16,10 +16,6 @@
 namespace tiltbox {
 namespace {
 
-// Incident-list codes: which pair, and which side of it a disc is on.
-enum Role : int { kSideI = 0, kSideJ = 1, kWall = 2 };
-int encode(int pair, Role role) { return 3 * pair + role; }
-
 // A contact that begins during this step: only the part of the step's increment after the
 // discs touched belongs to it. The normal increment is the overlap reached, the tangential
 // one is scaled by the same fraction of the step. (Taking the whole step's v dt instead
@@ -31,6 +27,10 @@ inline void start_of_contact(double overlap, double& du_n, double& du_s) {
 
 // Force of contact p on its side-i disc: pushed away from j along -e, slip resisted along
 // -t (t = e turned +90 deg); side j gets the opposite. Both sides: moment -r f_S (eq. 7).
+// A pair that carries nothing (apart, no bridge) holds zero forces and gives signed zeros:
+// the sums add them rather than test for them. Whether a candidate touches is close to
+// random from one pair to the next, a mispredicted test costs more than the additions, and
+// adding a zero to a sum begun at +0 (so never -0) changes no bit.
 inline Vec2 force_on_i(const auto& p) {
   const Vec2 t(-p.normal.y(), p.normal.x());
   return (p.adhesion - p.force.fn) * p.normal - p.force.fs * t;  // adhesion pulls i towards j
@@ -424,41 +424,52 @@ void DemEngine::rebuild_neighbour_list() {
     }
   }
 
-  // Per-disc incident lists (CSR), in pair order: a fixed summation order.
-  incident_start_.assign(n + 1, 0);
-  for (const Pair& p : disc_pairs_) {
-    ++incident_start_[static_cast<std::size_t>(p.i) + 1];
-    ++incident_start_[static_cast<std::size_t>(p.j) + 1];
+  // The threads' runs of pairs for the force sums (sum_contact_forces): about equal
+  // counts, cut between discs, and the pairs whose j lies beyond their run's discs.
+  const auto team = static_cast<std::size_t>(team_);
+  run_begin_.assign(team + 1, disc_pairs_.size());
+  run_disc_end_.assign(team, static_cast<int>(n));
+  run_begin_[0] = 0;
+  for (std::size_t t = 1; t < team; ++t) {
+    std::size_t k = std::max(run_begin_[t - 1], disc_pairs_.size() * t / team);
+    while (k > 0 && k < disc_pairs_.size() && disc_pairs_[k].i == disc_pairs_[k - 1].i) ++k;
+    run_begin_[t] = k;
   }
-  for (const Pair& p : wall_pairs_) ++incident_start_[static_cast<std::size_t>(p.i) + 1];
-  for (std::size_t i = 0; i < n; ++i) incident_start_[i + 1] += incident_start_[i];
-  incident_.assign(static_cast<std::size_t>(incident_start_[n]), 0);
-  std::vector<int> fill(incident_start_.begin(), incident_start_.end() - 1);
-  for (std::size_t k2 = 0; k2 < disc_pairs_.size(); ++k2) {
-    const Pair& p = disc_pairs_[k2];
-    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.i)]++)] = encode(static_cast<int>(k2), kSideI);
-    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.j)]++)] = encode(static_cast<int>(k2), kSideJ);
-  }
-  for (std::size_t w = 0; w < wall_pairs_.size(); ++w) {
-    const Pair& p = wall_pairs_[w];
-    incident_[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.i)]++)] = encode(static_cast<int>(w), kWall);
+  crossing_pairs_.clear();
+  for (std::size_t t = 0; t < team; ++t) {
+    if (run_begin_[t + 1] < disc_pairs_.size()) run_disc_end_[t] = disc_pairs_[run_begin_[t + 1]].i;
+    for (std::size_t k = run_begin_[t]; k < run_begin_[t + 1]; ++k) {
+      if (disc_pairs_[k].j >= run_disc_end_[t]) crossing_pairs_.push_back(k);
+    }
   }
 }
 
 void DemEngine::compute_disc_pairs() {
+  // The loop reads the disc arrays through local pointers, private to each thread: the
+  // compiler can then keep them in registers rather than reload every array's address from
+  // `this` after each store into a pair (it cannot prove a pair does not alias them).
+  // Measured: 6 % of the step on A1 and on B1.
   const double dt = dt_;
   dem::ContactLaw law = law_;
   law.mu = mu_between_discs();
   if (!friction_enabled_) law.mu_r = 0.0;
   const bool rolling = law.mu_r > 0.0;
   const bool bridges = adhesion_.enabled();
+  const AdhesionLaw* const adhesion = &adhesion_;
+  const Vec2* const x = x_.data();
+  const Vec2* const v = v_.data();
+  const double* const r = r_.data();
+  const double* const w = phi_dot_.data();
+  Pair* const pairs = disc_pairs_.data();
+  const std::uint64_t step = steps_;
   const auto count = static_cast<std::ptrdiff_t>(disc_pairs_.size());
-#pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1)
+#pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1) \
+    firstprivate(dt, law, rolling, bridges, adhesion, x, v, r, w, pairs, step)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
-    Pair& p = disc_pairs_[static_cast<std::size_t>(k)];
+    Pair& p = pairs[k];
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    const Vec2 d = x_[j] - x_[i];
-    const double reach = r_[i] + r_[j];
+    const Vec2 d = x[j] - x[i];
+    const double reach = r[i] + r[j];
     const double dist2 = d.squaredNorm();
     if (dist2 > reach * reach || dist2 == 0.0) {  // apart: the contact and its history end
       if (p.touching) {
@@ -469,27 +480,27 @@ void DemEngine::compute_disc_pairs() {
       p.adhesion = 0.0;
       if (bridges && dist2 > 0.0) {  // a bridge may span the gap
         const double dist = std::sqrt(dist2);
-        p.adhesion = adhesion_.force(dist - reach, r_[i], r_[j]);
+        p.adhesion = adhesion->force(dist - reach, r[i], r[j]);
         if (p.adhesion != 0.0) p.normal = d / dist;
       }
       continue;
     }
     const double dist = std::sqrt(dist2);
     const Vec2 e = d / dist;
-    if (bridges) p.adhesion = adhesion_.force(dist - reach, r_[i], r_[j]);
+    if (bridges) p.adhesion = adhesion->force(dist - reach, r[i], r[j]);
     const Vec2 t(-e.y(), e.x());
     // Displacement increments of the last step: v (half-step velocity) times dt.
-    const Vec2 dv = (v_[i] - v_[j]) * dt;
+    const Vec2 dv = (v[i] - v[j]) * dt;
     double du_n = dv.dot(e);
-    double du_s = dv.dot(t) + (r_[i] * phi_dot_[i] + r_[j] * phi_dot_[j]) * dt;
+    double du_s = dv.dot(t) + (r[i] * w[i] + r[j] * w[j]) * dt;
     if (!p.touching) {
-      start_of_contact(r_[i] + r_[j] - dist, du_n, du_s);
-      p.born_step = steps_;
+      start_of_contact(r[i] + r[j] - dist, du_n, du_s);
+      p.born_step = step;
     }
     p.force = dem::apply_contact_law(law, p.spring, du_n, du_s, dt);
     if (rolling && p.spring.en > 0.0) {
-      const double r_eff = r_[i] * r_[j] / (r_[i] + r_[j]);
-      dem::apply_rolling_law(law, p.spring, p.force, (phi_dot_[i] - phi_dot_[j]) * dt, r_eff, dt);
+      const double r_eff = r[i] * r[j] / (r[i] + r[j]);
+      dem::apply_rolling_law(law, p.spring, p.force, (w[i] - w[j]) * dt, r_eff, dt);
     }
     p.normal = e;
     p.touching = true;
@@ -531,69 +542,76 @@ void DemEngine::compute_wall_pairs() {
 }
 
 void DemEngine::sum_contact_forces() {
-  const auto n = static_cast<std::ptrdiff_t>(x_.size());
-#pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (!active_[i] || fixed_[i]) continue;
-    Vec2 f = Vec2::Zero();
-    double m = 0.0;
-    for (int c = incident_start_[i]; c < incident_start_[i + 1]; ++c) {
-      const int code = incident_[static_cast<std::size_t>(c)];
-      const int k = code / 3;
-      const Pair& p = (code % 3 == kWall) ? wall_pairs_[static_cast<std::size_t>(k)]
-                                          : disc_pairs_[static_cast<std::size_t>(k)];
-      if (!p.touching && p.adhesion == 0.0) continue;
-      const Vec2 on_i = force_on_i(p);
-      const bool side_j = code % 3 == kSideJ;
-      f += side_j ? Vec2(-on_i) : on_i;
-      m -= r_[i] * p.force.fs;
-      m += side_j ? p.force.mr : -p.force.mr;  // rolling moment: -m_R on i, +m_R on j
-    }
-    force_[i] = f;
-    torque_[i] = m;
-  }
-}
-
-void DemEngine::sum_contact_forces_serial() {
-  // The same sums in the same order as sum_contact_forces (each disc's contacts by
-  // increasing pair index, disc pairs before wall pairs), so the result is bitwise equal;
-  // one pass over the pairs instead of a second pass through the incident lists.
+  // Every disc adds its contacts in pair order, (i, j) sorted, disc pairs before wall
+  // pairs, whatever the thread count: so the sums are bitwise those of one thread. Each
+  // thread takes a run of pairs cut between discs, and adds into its own discs. A pair
+  // whose j lies beyond its run's discs comes before every pair of j's run, so those sides
+  // j are added first, one thread, in pair order; then the runs go in parallel.
   std::fill(force_.begin(), force_.end(), Vec2::Zero());
   std::fill(torque_.begin(), torque_.end(), 0.0);
-  for (const Pair& p : disc_pairs_) {
-    if (!p.touching && p.adhesion == 0.0) continue;
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    const Vec2 on_i = force_on_i(p);
-    force_[i] += on_i;
-    torque_[i] -= r_[i] * p.force.fs;
-    torque_[i] += -p.force.mr;
-    force_[j] += Vec2(-on_i);
-    torque_[j] -= r_[j] * p.force.fs;
-    torque_[j] += p.force.mr;
-  }
-  for (const Pair& p : wall_pairs_) {
-    if (!p.touching) continue;
+  Vec2* const force = force_.data();
+  double* const torque = torque_.data();
+  const double* const r = r_.data();
+  const Pair* const pairs = disc_pairs_.data();
+  const auto add_side_i = [force, torque, r](const Pair& p, const Vec2& on_i) {
     const auto i = static_cast<std::size_t>(p.i);
-    force_[i] += force_on_i(p);
-    torque_[i] -= r_[i] * p.force.fs;
-    torque_[i] += -p.force.mr;
+    force[i] += on_i;
+    torque[i] -= r[i] * p.force.fs;
+    torque[i] += -p.force.mr;  // rolling moment: -m_R on i, +m_R on j
+  };
+  const auto add_side_j = [force, torque, r](const Pair& p, const Vec2& on_i) {
+    const auto j = static_cast<std::size_t>(p.j);
+    force[j] += Vec2(-on_i);
+    torque[j] -= r[j] * p.force.fs;
+    torque[j] += p.force.mr;
+  };
+  for (std::size_t k : crossing_pairs_) add_side_j(pairs[k], force_on_i(pairs[k]));
+  const std::size_t* const run_begin = run_begin_.data();
+  const int* const run_disc_end = run_disc_end_.data();
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+#ifdef _OPENMP
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+#else
+    const std::size_t t = 0;
+#endif
+    const int disc_end = run_disc_end[t];
+    for (std::size_t k = run_begin[t]; k < run_begin[t + 1]; ++k) {
+      const Pair& p = pairs[k];
+      const Vec2 on_i = force_on_i(p);
+      add_side_i(p, on_i);
+      if (p.j < disc_end) add_side_j(p, on_i);
+    }
   }
+  for (const Pair& p : wall_pairs_) add_side_i(p, force_on_i(p));
 }
 
 void DemEngine::integrate_discs() {
+  // Local pointers, private to each thread, as in compute_disc_pairs.
   const double dt = dt_;
+  const Vec2 g = gravity_accel_;
+  Vec2* const x = x_.data();
+  Vec2* const v = v_.data();
+  double* const w = phi_dot_.data();
+  const Vec2* const force = force_.data();
+  const double* const torque = torque_.data();
+  const double* const inv_mass = inv_mass_.data();
+  const double* const inv_inertia = inv_inertia_.data();
+  const Vec2* const x_at_build = x_at_build_.data();
+  const std::uint8_t* const active = active_.data();
+  const std::uint8_t* const fixed = fixed_.data();
+  const int* const body_of = body_of_.data();
   const auto n = static_cast<std::ptrdiff_t>(x_.size());
   double drift2 = max_drift2_;
-#pragma omp parallel for schedule(static) reduction(max : drift2) num_threads(team_) if (team_ > 1)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (!active_[i] || fixed_[i] || body_of_[i] >= 0) continue;  // body members move with their body
+#pragma omp parallel for schedule(static) reduction(max : drift2) num_threads(team_) if (team_ > 1) \
+    firstprivate(dt, g, x, v, w, force, torque, inv_mass, inv_inertia, x_at_build, active, fixed, body_of)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    if (!active[i] || fixed[i] || body_of[i] >= 0) continue;  // body members move with their body
     // Central differences: v(n+1/2) = v(n-1/2) + a dt; x(n+1) = x(n) + v(n+1/2) dt.
-    v_[i] += (force_[i] * inv_mass_[i] + gravity_accel_) * dt;
-    phi_dot_[i] += torque_[i] * inv_inertia_[i] * dt;
-    x_[i] += v_[i] * dt;
-    drift2 = std::max(drift2, (x_[i] - x_at_build_[i]).squaredNorm());
+    v[i] += (force[i] * inv_mass[i] + g) * dt;
+    w[i] += torque[i] * inv_inertia[i] * dt;
+    x[i] += v[i] * dt;
+    drift2 = std::max(drift2, (x[i] - x_at_build[i]).squaredNorm());
   }
   max_drift2_ = drift2;
 }
@@ -639,11 +657,7 @@ void DemEngine::step() {
   }
   compute_disc_pairs();
   compute_wall_pairs();
-  if (team_ == 1) {
-    sum_contact_forces_serial();
-  } else {
-    sum_contact_forces();
-  }
+  sum_contact_forces();
   integrate_discs();
   if (!bodies_.empty()) integrate_bodies();
   if (any_moving_segment_) move_segments();

@@ -5,8 +5,9 @@
 //
 // Speed: structure of arrays; a Verlet list with a skin, rebuilt only when a disc has moved
 // half the skin (contact history carried across rebuilds); OpenMP over contacts, then over
-// discs, each disc summing its contacts in a fixed order, so results do not depend on the
-// thread count; no allocation in the step between rebuilds.
+// runs of them for the force sums, each disc adding its contacts in pair order, so results
+// depend neither on the thread count nor on the skin; no allocation in the step between
+// rebuilds.
 #include <optional>
 #include <vector>
 
@@ -96,7 +97,7 @@ class DemEngine final : public Engine {
   struct Pair {
     int i = -1, j = -1;  ///< j = segment id for wall pairs
     dem::SpringState spring;
-    dem::ContactForce force;
+    dem::ContactForce force;  ///< zero while apart (the sums add it unconditionally)
     Vec2 normal = Vec2::Zero();  ///< unit, from i to j (or to the wall)
     double adhesion = 0.0;       ///< capillary attraction (disc pairs), also across a small gap
     bool touching = false;
@@ -126,8 +127,7 @@ class DemEngine final : public Engine {
   static void carry_history(std::vector<Pair>& pairs, const std::vector<Pair>& old);
   void compute_disc_pairs();
   void compute_wall_pairs();
-  void sum_contact_forces();         ///< per disc over its incident list (threads)
-  void sum_contact_forces_serial();  ///< one pass over the pairs (one thread), same sums
+  void sum_contact_forces();  ///< over the pairs in order, threads on runs of them
   void integrate_discs();
   void integrate_bodies();
   void move_segments();
@@ -165,11 +165,14 @@ class DemEngine final : public Engine {
   std::vector<Body> bodies_;
   std::vector<int> body_of_;  ///< per disc: its rigid body, or -1
 
-  // Verlet lists (sorted by (i, j): the merge that carries history relies on it) and, per
-  // disc, the pairs it takes part in (CSR) for a deterministic sum.
+  // Verlet lists, sorted by (i, j): the merge that carries history relies on it, and so
+  // does the fixed order of the force sums. Thread t sums the pairs [run_begin_[t],
+  // run_begin_[t + 1]) into the discs below run_disc_end_[t]; crossing_pairs_ are those
+  // whose j lies beyond (their sides j are added first).
   std::vector<Pair> disc_pairs_, wall_pairs_, old_pairs_;
-  std::vector<int> incident_start_;
-  std::vector<int> incident_;  ///< >= 0: disc pair index, side i; ~k: side j; wall pairs after
+  std::vector<std::size_t> run_begin_;
+  std::vector<int> run_disc_end_;
+  std::vector<std::size_t> crossing_pairs_;
   std::vector<int> cell_head_, cell_next_;
 };
 
