@@ -53,9 +53,7 @@ std::string build_fingerprint() {
   std::ifstream in("/proc/self/exe", std::ios::binary);
   std::ostringstream bytes;
   bytes << in.rdbuf();
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(bytes.str())));
-  return hex;
+  return fnv1a_hex(bytes.str());
 }
 
 // FNV-1a of the discs' positions and velocities, bit for bit: runs that claim the same
@@ -71,9 +69,7 @@ std::string state_digest(const Engine& engine) {
   append(s.position);
   append(s.velocity);
   append(s.angular_velocity);
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(bytes)));
-  return hex;
+  return fnv1a_hex(bytes);
 }
 
 std::string format_angle(const std::optional<double>& a) {

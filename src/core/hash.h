@@ -2,6 +2,8 @@
 // FNV-1a, 64 bit: a short, stable name for a long text (cache file names, build
 // fingerprints). It names, it never decides: whoever compares keeps the full text too.
 #include <cstdint>
+#include <cstdio>
+#include <string>
 #include <string_view>
 
 namespace tiltbox {
@@ -13,6 +15,13 @@ inline std::uint64_t fnv1a(std::string_view bytes) {
     h *= 1099511628211ULL;
   }
   return h;
+}
+
+/// fnv1a as 16 hexadecimal digits.
+inline std::string fnv1a_hex(std::string_view bytes) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(bytes)));
+  return hex;
 }
 
 }  // namespace tiltbox

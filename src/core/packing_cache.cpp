@@ -24,9 +24,7 @@ std::string default_cache_dir() {
 }
 
 std::string cache_file_for(const std::string& cache_dir, const nlohmann::json& key) {
-  char name[64];
-  std::snprintf(name, sizeof name, "packing-%016llx.csv", static_cast<unsigned long long>(fnv1a(key.dump())));
-  return (std::filesystem::path(cache_dir) / name).string();
+  return (std::filesystem::path(cache_dir) / ("packing-" + fnv1a_hex(key.dump()) + ".csv")).string();
 }
 
 std::optional<Packing> load_cached_packing(const std::string& file, const nlohmann::json& key,
