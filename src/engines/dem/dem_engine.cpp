@@ -424,8 +424,13 @@ void DemEngine::rebuild_neighbour_list() {
     }
   }
 
-  // The threads' runs of pairs for the force sums (sum_contact_forces): about equal
-  // counts, cut between discs, and the pairs whose j lies beyond their run's discs.
+  cut_pairs_into_runs();
+}
+
+void DemEngine::cut_pairs_into_runs() {
+  // About equal counts of pairs per thread, cut between discs; then the pairs whose j lies
+  // beyond their run's discs.
+  const std::size_t n = x_.size();
   const auto team = static_cast<std::size_t>(team_);
   run_begin_.assign(team + 1, disc_pairs_.size());
   run_disc_end_.assign(team, static_cast<int>(n));

@@ -127,7 +127,8 @@ class DemEngine final : public Engine {
   static void carry_history(std::vector<Pair>& pairs, const std::vector<Pair>& old);
   void compute_disc_pairs();
   void compute_wall_pairs();
-  void sum_contact_forces();  ///< over the pairs in order, threads on runs of them
+  void cut_pairs_into_runs();  ///< the threads' runs for sum_contact_forces, at each build
+  void sum_contact_forces();   ///< over the pairs in order, threads on runs of them
   void integrate_discs();
   void integrate_bodies();
   void move_segments();
