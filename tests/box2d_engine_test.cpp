@@ -73,7 +73,7 @@ InclineRun roll_down(double wall_friction, double angle_deg, bool friction_on) {
   const double r = 0.0045;
   e.add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), wall_friction});
   e.add_disc({Vec2(0.0, r), r, false});
-  e.set_friction_enabled(friction_on);
+  e.set_preparation_friction(friction_on ? std::nullopt : std::optional<double>(0.0));
   e.set_gravity(gravity_in_box_frame(9.81, angle_deg));
   DiscSnapshot s;
   double v1 = 0.0;

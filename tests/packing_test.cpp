@@ -178,3 +178,44 @@ TEST(PackingCache, RunSettingsDoNotChangeThePackingKey) {
 
 }  // namespace
 }  // namespace tiltbox
+
+namespace tiltbox {
+namespace {
+
+TEST(PackingCache, DepositionFrictionEntersTheKeyOnlyWhenSet) {
+  // Frictionless packings cached before the key existed must stay valid; a rough
+  // deposition is another packing.
+  test::TempDir dir("key-friction");
+  nlohmann::json s = test::small_scene();
+  const Scene plain = load_scene(test::write_scene(dir, s, "plain.json"));
+  s["packing"]["deposition_friction"] = 0.0;
+  const Scene zero = load_scene(test::write_scene(dir, s, "zero.json"));
+  s["packing"]["deposition_friction"] = 0.2;
+  const Scene rough = load_scene(test::write_scene(dir, s, "rough.json"));
+  const nlohmann::json key = packing_key(plain, *make_deposition_engine(plain));
+  EXPECT_FALSE(key.contains("deposition_friction"));
+  EXPECT_EQ(key, packing_key(zero, *make_deposition_engine(zero)));
+  EXPECT_NE(key, packing_key(rough, *make_deposition_engine(rough)));
+}
+
+TEST(PackingDensity, DepositionFrictionLoosensThePacking) {
+  // Friction while the discs rain in lets arches form: the bed packs looser, the knob by
+  // which a preparation reaches the rods' void ratio (docs/calibration.md). On this wedge
+  // (seed 7) measured 0.184 frictionless and 0.218 at 0.3; seeds 8 and 9 rose by 0.033 and
+  // 0.024. The effect is not monotonic beyond (1.0: 0.195-0.225), so the test stays at 0.3.
+  test::TempDir dir("friction-density");
+  nlohmann::json s = test::small_scene();
+  s["packing"]["deposition_friction"] = 0.3;
+  const Scene rough = load_scene(test::write_scene(dir, s));
+  PackingReport frictionless, with_friction;
+  generated(&frictionless);
+  const Packing p = generate_wedge_packing(rough, box2d_for(rough), with_friction);
+  EXPECT_DOUBLE_EQ(with_friction.deposition_friction, 0.3);
+  EXPECT_DOUBLE_EQ(frictionless.deposition_friction, 0.0);
+  EXPECT_GT(with_friction.void_ratio, frictionless.void_ratio + 0.015);
+  EXPECT_EQ(with_friction.to_json()["void_ratio_on_target"].get<bool>(),
+            std::abs(with_friction.void_ratio - 0.201) <= kVoidRatioTolerance);
+}
+
+}  // namespace
+}  // namespace tiltbox

@@ -1,5 +1,5 @@
 // tiltbox: the command line. `run` performs one tilting-box test, `check` only validates,
-// `bench` times bare engine steps, `export` writes a scene for LAMMPS.
+// `bench` times bare engine steps, `pack` prepares a packing, `export` writes a scene for LAMMPS.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -135,6 +135,20 @@ int bench(const RunArgs& args, long long steps) {
                               {"contacts", engine->touching_contact_count()},
                               {"state_digest", state_digest(*engine)}};
   std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+// `tiltbox pack`: the scene's settled packing (from the cache, or deposited and cached),
+// and one JSON line of what the preparation reached: the cheap step of a void-ratio study
+// (tools/packing-density).
+int pack(const RunArgs& args) {
+  const Scene scene = load_scene(args.scene_file, parse_overrides(args.overrides));
+  ProgressLine progress(!args.quiet, 0.0, 1.0);
+  PackingReport report;
+  const Packing packing = packing_for(scene, args, report, progress);
+  progress.finish();
+  std::cout << nlohmann::json{{"scene", scene.name}, {"discs", packing.size()}, {"packing", report.to_json()}}.dump()
+            << std::endl;
   return 0;
 }
 
@@ -349,6 +363,15 @@ int main(int argc, char** argv) {
   scene_options(bench_cmd, bench_args);
   bench_cmd->add_option("--steps", bench_steps, "steps to time")->check(CLI::PositiveNumber);
 
+  RunArgs pack_args;
+  auto* pack_cmd = app.add_subcommand(
+      "pack", "prepare the scene's packing (or read it from the cache) and print what it reached as JSON");
+  pack_cmd->add_option("scene", pack_args.scene_file, "scene file (JSON)")->required();
+  pack_cmd->add_option("--cache-dir", pack_args.cache_dir, "packing cache folder (default as for run)");
+  pack_cmd->add_flag("--no-cache", pack_args.no_cache, "always regenerate the packing, never store it");
+  pack_cmd->add_flag("--quiet", pack_args.quiet, "no progress line on stderr");
+  pack_cmd->add_option("--set", pack_args.overrides, "override a scene value: /json/pointer=value (repeatable)");
+
   RunArgs export_args;
   std::string export_format = "lammps";
   long long export_steps = 0;
@@ -384,6 +407,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return run(run_args);
     if (*bench_cmd) return bench(bench_args, bench_steps);
+    if (*pack_cmd) return pack(pack_args);
     if (*export_cmd) return export_scene(export_args, export_format, export_steps);
     if (*sweep_cmd) {
       const Sweep sweep = read_sweep(sweep_file);

@@ -53,13 +53,14 @@ Packing deposit_sample(const DirectShearScene& scene, const EngineMaker& make_de
   const double top = (static_cast<double>(grid.rows) + 2.0) * grid.pitch;
 
   auto engine = make_deposition_engine();
-  engine->set_friction_enabled(false);
+  engine->set_preparation_friction(base.packing.deposition_friction);
   engine->add_segment({Vec2(0.0, 0.0), Vec2(b.width, 0.0), 0.0});
   engine->add_segment({Vec2(0.0, 0.0), Vec2(0.0, top), 0.0});
   engine->add_segment({Vec2(b.width, 0.0), Vec2(b.width, top), 0.0});
   for (const DiscSpec& d : grid.discs) engine->add_disc(d);
   engine->set_gravity(Vec2(0.0, -base.gravity));
-  if (status) status("direct shear: depositing " + std::to_string(grid.discs.size()) + " discs (frictionless)");
+  if (status) status("direct shear: depositing " + std::to_string(grid.discs.size()) + " discs (" +
+                      describe_deposition_friction(base.packing.deposition_friction) + ")");
   BoxSpec region;
   region.length = b.width;
   region.height = top;
@@ -82,6 +83,7 @@ Packing deposit_sample(const DirectShearScene& scene, const EngineMaker& make_de
     p.radius.push_back(snap.radius[i]);
   }
   report.target_void_ratio = base.packing.target_void_ratio;
+  report.deposition_friction = base.packing.deposition_friction;
   report.count_per_size = count_per_size(p, base.packing.sizes);
   report.mass_fraction_per_size = mass_fraction_per_size(p, base.packing.sizes);
   report.generation_wall_time_s =
@@ -166,7 +168,7 @@ ShearTestResult shear_one(const DirectShearScene& scene, Engine& engine, const P
                          std::to_string(plate_weight / (b.width * L)) + " Pa (got " + std::to_string(sigma_n) + ")");
   }
   engine.set_body_force(plate_first, Vec2(0.0, -(load_force - plate_weight)));
-  engine.set_friction_enabled(true);
+  engine.set_preparation_friction(std::nullopt);
   engine.set_gravity(Vec2(0.0, -base.gravity));
 
   const double dt = engine.time_step();
@@ -309,6 +311,7 @@ DirectShearScene read_direct_shear_scene(const nlohmann::json& document, const s
   JsonReader packing = root.at("packing");
   base.packing.sizes = read_size_classes(packing.at("sizes"));
   base.packing.target_void_ratio = packing.number_or("void_ratio", 0.201, {0.05, 2.0, false, false});
+  base.packing.deposition_friction = packing.number_or("deposition_friction", 0.0, Range::closed(0.0, 2.0));
   base.packing.seed = static_cast<std::uint64_t>(packing.integer_or("seed", 1, 0, (1LL << 53)));
   packing.finish();
 

@@ -4,6 +4,7 @@
 // box frame: x along the floor from the toe, y up from the floor. An adapter converts to its
 // engine's own units at this boundary and nowhere else.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -110,9 +111,11 @@ class Engine {
   /// a disc of a rigid body.
   virtual void fix_disc(int id) = 0;
   virtual void remove_segment(int id) = 0;
-  /// Off: every contact is frictionless and rolls freely (dense deposition); on: the
-  /// model's friction and rolling resistance.
-  virtual void set_friction_enabled(bool enabled) = 0;
+  /// While a packing is prepared, every contact (discs and walls alike) slides with the one
+  /// coefficient `mu` and rolls freely: 0 is the frictionless dense deposition, more leaves
+  /// the bed looser (packing.deposition_friction). std::nullopt restores the model's
+  /// friction and rolling resistance.
+  virtual void set_preparation_friction(std::optional<double> mu) = 0;
   virtual void set_gravity(const Vec2& g) = 0;
   /// Moves a wall segment rigidly at `velocity` (m/s, box frame) from the next step on
   /// (a shear box's upper half); its contacts feel the wall's velocity. Zero stops it.

@@ -29,7 +29,7 @@ class WallRecorder final : public Engine {
   void remove_disc(int) override {}
   void fix_disc(int) override {}
   void remove_segment(int) override {}
-  void set_friction_enabled(bool) override {}
+  void set_preparation_friction(std::optional<double>) override {}
   void set_gravity(const Vec2&) override {}
   void set_segment_velocity(int, const Vec2&) override {}
   void set_body_force(int, const Vec2&) override {}

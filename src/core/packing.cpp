@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -116,8 +117,12 @@ nlohmann::json PackingReport::Stage::to_json() const {
 }
 
 nlohmann::json PackingReport::to_json() const {
+  const bool measured = void_ratio > 0.0;  // a packing file's is not
   return {{"target_void_ratio", target_void_ratio},
           {"void_ratio", void_ratio},
+          {"void_ratio_on_target", measured ? nlohmann::json(std::abs(void_ratio - target_void_ratio) <= kVoidRatioTolerance)
+                                            : nlohmann::json()},
+          {"deposition_friction", deposition_friction},
           {"count_per_size", count_per_size},
           {"mass_fraction_per_size", mass_fraction_per_size},
           {"deposited", deposited},
@@ -138,19 +143,29 @@ nlohmann::json packing_key(const Scene& scene, const Engine& deposition_engine) 
     return w.kind == WallSpec::Kind::Rough ? nlohmann::json{{"rough", w.disc_diameter}}
                                            : nlohmann::json{{"flat", w.friction_deg}};
   };
-  return {{"generator_version", kGeneratorVersion},
-          {"box", {scene.box.length, scene.box.height, wall(scene.box.floor),
-                   scene.box.upslope_wall ? wall(*scene.box.upslope_wall) : nlohmann::json(nullptr)}},
-          {"sizes", sizes},
-          {"target_void_ratio", scene.packing.target_void_ratio},
-          {"seed", scene.packing.seed},
-          {"crest_height", scene.packing.crest_height},
-          {"slump_time_s", scene.packing.slump_time_s},
-          {"rod_length", scene.rod_length},
-          {"gravity", scene.gravity},
-          {"material", scene.material.to_json()},
-          {"engine", deposition_engine.name()},
-          {"engine_settings", deposition_engine.settings()}};
+  nlohmann::json key = {{"generator_version", kGeneratorVersion},
+                        {"box", {scene.box.length, scene.box.height, wall(scene.box.floor),
+                                 scene.box.upslope_wall ? wall(*scene.box.upslope_wall) : nlohmann::json(nullptr)}},
+                        {"sizes", sizes},
+                        {"target_void_ratio", scene.packing.target_void_ratio},
+                        {"seed", scene.packing.seed},
+                        {"crest_height", scene.packing.crest_height},
+                        {"slump_time_s", scene.packing.slump_time_s},
+                        {"rod_length", scene.rod_length},
+                        {"gravity", scene.gravity},
+                        {"material", scene.material.to_json()},
+                        {"engine", deposition_engine.name()},
+                        {"engine_settings", deposition_engine.settings()}};
+  // Only when set, so the frictionless packings cached before the key existed stay valid.
+  if (scene.packing.deposition_friction > 0.0) key["deposition_friction"] = scene.packing.deposition_friction;
+  return key;
+}
+
+std::string describe_deposition_friction(double mu) {
+  if (mu <= 0.0) return "frictionless";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "friction %.4g", mu);
+  return buf;
 }
 
 LooseGrid loose_grid(const std::vector<SizeClass>& sizes, double solid_area, double width, std::uint64_t seed) {
@@ -194,13 +209,14 @@ Packing generate_wedge_packing(const Scene& scene, const EngineMaker& make_engin
   const double top = (static_cast<double>(grid.rows) + 1.0) * grid.pitch;
 
   auto engine = make_engine();
-  engine->set_friction_enabled(false);
+  engine->set_preparation_friction(scene.packing.deposition_friction);
   build_box_walls(*engine, box, scene.material.friction_coefficient());
   const BoxWalls temporary = build_deposition_walls(*engine, box, top + grid.pitch);
   for (const DiscSpec& d : grid.discs) engine->add_disc(d);
   engine->set_gravity(Vec2(0.0, -scene.gravity));
   report.deposited = grid.discs.size();
-  if (status) status("packing: depositing " + std::to_string(grid.discs.size()) + " discs (frictionless)");
+  if (status) status("packing: depositing " + std::to_string(grid.discs.size()) + " discs (" +
+                      describe_deposition_friction(scene.packing.deposition_friction) + ")");
 
   const double fall_time = std::sqrt(2.0 * top / scene.gravity);
   SettleResult deposition =
@@ -224,7 +240,7 @@ Packing generate_wedge_packing(const Scene& scene, const EngineMaker& make_engin
 
   // Slump with friction, free toe.
   if (status) status("packing: carved " + std::to_string(report.carved) + ", slumping with friction");
-  engine->set_friction_enabled(true);
+  engine->set_preparation_friction(std::nullopt);
   SettleResult slump = settle_until_at_rest(*engine, box, scene.packing.slump_time_s, scene.packing.slump_time_s + 5.0, 5e-4,
                               d_max, "slump", status);
   report.slump = {slump.at_rest, slump.sim_time_s, slump.p99_speed, slump.max_speed};
@@ -234,6 +250,7 @@ Packing generate_wedge_packing(const Scene& scene, const EngineMaker& make_engin
   engine->snapshot(snap);
   Packing packing = packing_from(snap);
   report.target_void_ratio = scene.packing.target_void_ratio;
+  report.deposition_friction = scene.packing.deposition_friction;
   const SurfaceLine fitted = fit_surface(snap, 2.0 * d_max, 2.0 * d_max, box.length - 2.0 * d_max);
   const double phi = measure_solid_fraction(packing, box, fitted, d_max, scene.smallest_diameter() / 6.0);
   report.void_ratio = (1.0 - phi) / phi;

@@ -22,9 +22,14 @@ struct Packing {
 };
 
 /// What the preparation reached, for result.json.
+/// How near the scene's void ratio a preparation must come to have reached it (issue 4:
+/// 0.201 within 0.005); result.json says whether it did.
+constexpr double kVoidRatioTolerance = 0.005;
+
 struct PackingReport {
   double target_void_ratio = 0.0;
   double void_ratio = 0.0;               ///< measured inside the wedge, one large diameter in from every boundary
+  double deposition_friction = 0.0;      ///< the scene's packing.deposition_friction it was made with
   std::vector<std::size_t> count_per_size;
   std::vector<double> mass_fraction_per_size;  ///< reached; the scene asks for the weight fractions
   std::size_t deposited = 0;             ///< discs rained into the box
@@ -44,6 +49,9 @@ struct PackingReport {
   std::string source;                    ///< cache file or packing file
   nlohmann::json to_json() const;
 };
+
+/// "frictionless", or "friction 0.1": how a deposition is described in progress lines.
+std::string describe_deposition_friction(double mu);
 
 using EngineMaker = std::function<std::unique_ptr<Engine>()>;
 using StatusSink = std::function<void(const std::string&)>;

@@ -68,7 +68,10 @@ void store_cached_packing(const std::string& file, const nlohmann::json& key, co
                           const PackingReport& report) {
   std::ostringstream out;
   nlohmann::json saved = report.to_json();
-  for (const char* derived : {"from_cache", "source", "count_per_size", "mass_fraction_per_size"}) saved.erase(derived);
+  for (const char* derived : {"from_cache", "source", "count_per_size", "mass_fraction_per_size", "void_ratio_on_target",
+                              "deposition_friction"}) {
+    saved.erase(derived);
+  }
   out << kKeyPrefix << key.dump() << '\n' << kReportPrefix << saved.dump() << '\n';
   for (std::size_t i = 0; i < packing.size(); ++i) {
     out << exact(packing.centre[i].x()) << ',' << exact(packing.centre[i].y()) << ',' << exact(packing.radius[i])
@@ -96,6 +99,7 @@ Packing prepare_packing(const Scene& scene, const EngineMaker& make_deposition_e
       // Derived from the rows, not stored: they cannot disagree with the discs.
       report.count_per_size = count_per_size(*cached, scene.packing.sizes);
       report.mass_fraction_per_size = mass_fraction_per_size(*cached, scene.packing.sizes);
+      report.deposition_friction = scene.packing.deposition_friction;  // it is in the key
       if (status) status("packing: from cache " + file);
       return *cached;
     }

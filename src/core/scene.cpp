@@ -58,6 +58,7 @@ PackingSpec read_packing(JsonReader r, const Scene& scene) {
   PackingSpec p;
   p.sizes = read_size_classes(r.at("sizes"));
   p.target_void_ratio = r.number_or("void_ratio", p.target_void_ratio, {0.05, 2.0, false, false});
+  p.deposition_friction = r.number_or("deposition_friction", p.deposition_friction, Range::closed(0.0, 2.0));
   p.seed = static_cast<std::uint64_t>(r.integer_or("seed", 1, 0, (1LL << 53)));
   p.slump_time_s = r.number_or("slump_time_s", p.slump_time_s, Range::closed(0.0, 60.0));
 

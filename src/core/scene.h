@@ -40,6 +40,10 @@ struct PackingSpec {
   enum class Region { Wedge, File };
   std::vector<SizeClass> sizes;
   double target_void_ratio = 0.201;
+  /// Sliding friction of every contact while the discs are rained in (no rolling
+  /// resistance): 0 packs as densely as discs can, more leaves the bed looser. The knob
+  /// that brings the void ratio to target_void_ratio (tools/packing-density finds it).
+  double deposition_friction = 0.0;
   std::uint64_t seed = 1;
   Region region = Region::Wedge;
   double crest_height = 0.26;     ///< wedge: surface height at the upslope wall

@@ -156,7 +156,7 @@ ReinforcementReport build_tilt_model(const Scene& scene, Engine& engine, const P
     const SurfaceLine surface = fit_surface(s, 2.0 * d_max, 2.0 * d_max, scene.box.length - 2.0 * d_max);
     reinforcement = build_reinforcement(scene, engine, surface, wall_friction);
   }
-  engine.set_friction_enabled(true);
+  engine.set_preparation_friction(std::nullopt);
   // Packings are prepared dry; the menisci form in the settled packing (adhesion.h).
   engine.set_adhesion(scene.adhesion);
   engine.set_gravity(gravity_in_box_frame(scene.gravity, scene.tilt.initial_box_angle_deg));

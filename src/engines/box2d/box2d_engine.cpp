@@ -92,12 +92,14 @@ double Box2DEngine::fixture_density() const {
 }
 
 float Box2DEngine::disc_fixture_friction() const {
-  return friction_enabled_ ? static_cast<float>(model_.friction) : 0.0f;
+  return static_cast<float>(preparation_friction_.value_or(model_.friction));
 }
 
 float Box2DEngine::segment_fixture_friction(double segment_friction) const {
-  // sqrt(f_disc * f_segment) must equal segment_friction.
-  if (!friction_enabled_ || model_.friction <= 0.0) return 0.0f;
+  // Box2D mixes sqrt(f_disc * f_segment): that must equal the segment's friction, or the
+  // preparation coefficient (then both fixtures carry it).
+  if (preparation_friction_) return static_cast<float>(*preparation_friction_);
+  if (model_.friction <= 0.0) return 0.0f;
   return static_cast<float>(segment_friction * segment_friction / model_.friction);
 }
 
@@ -228,8 +230,8 @@ void Box2DEngine::remove_segment(int id) {
   rec.fixture = nullptr;
 }
 
-void Box2DEngine::set_friction_enabled(bool enabled) {
-  friction_enabled_ = enabled;
+void Box2DEngine::set_preparation_friction(std::optional<double> mu) {
+  preparation_friction_ = mu;
   for (auto& d : discs_) {
     if (d.fixture) d.fixture->SetFriction(disc_fixture_friction());
   }
@@ -237,7 +239,7 @@ void Box2DEngine::set_friction_enabled(bool enabled) {
     if (s.fixture) s.fixture->SetFriction(segment_fixture_friction(s.friction));
   }
   refresh_contact_friction();
-  if (!enabled) rolling_.clear(*world_);
+  if (preparation_friction_) rolling_.clear(*world_);
 }
 
 void Box2DEngine::set_segment_velocity(int id, const Vec2& velocity) {
@@ -360,7 +362,7 @@ void Box2DEngine::set_gravity(const Vec2& g) {
 void Box2DEngine::step() {
   for (const BodyForce& bf : body_forces_) bf.body->ApplyForceToCenter(bf.force, true);  // cleared by Step
   if (adhesion_.enabled()) apply_adhesion();
-  if (model_.rolling_friction > 0.0 && friction_enabled_) {
+  if (model_.rolling_friction > 0.0 && !preparation_friction_) {
     rolling_.update(*world_, model_.rolling_friction, static_cast<float>(settings_.time_step_s));
   }
   world_->Step(static_cast<float>(settings_.time_step_s), settings_.velocity_iterations,

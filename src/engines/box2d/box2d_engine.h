@@ -61,7 +61,7 @@ class Box2DEngine final : public Engine {
   void remove_disc(int id) override;
   void fix_disc(int id) override;
   void remove_segment(int id) override;
-  void set_friction_enabled(bool enabled) override;
+  void set_preparation_friction(std::optional<double> mu) override;
   void set_gravity(const Vec2& g) override;
   void set_segment_velocity(int id, const Vec2& velocity) override;
   void set_body_force(int id, const Vec2& force) override;
@@ -121,7 +121,7 @@ class Box2DEngine final : public Engine {
   b2Body* static_body_ = nullptr;  ///< carries every fixed disc and wall segment
   std::vector<DiscRecord> discs_;
   std::vector<SegmentRecord> segments_;
-  bool friction_enabled_ = true;
+  std::optional<double> preparation_friction_;  ///< set while a packing is prepared
   RollingJoints rolling_;
   std::vector<BodyForce> body_forces_;
   AdhesionLaw adhesion_;

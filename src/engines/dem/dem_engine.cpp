@@ -219,7 +219,7 @@ void DemEngine::remove_segment(int id) {
   rebuild_pending_ = true;
 }
 
-void DemEngine::set_friction_enabled(bool enabled) { friction_enabled_ = enabled; }
+void DemEngine::set_preparation_friction(std::optional<double> mu) { preparation_friction_ = mu; }
 
 void DemEngine::set_segment_velocity(int id, const Vec2& velocity) {
   segments_.at(static_cast<std::size_t>(id)).velocity = velocity;
@@ -260,8 +260,8 @@ void DemEngine::set_velocity(int id, const Vec2& v, double omega) {
 
 dem::ContactLaw DemEngine::law_for_wall(const Segment& s) const {
   dem::ContactLaw law = law_;
-  law.mu = friction_enabled_ ? s.friction : 0.0;
-  if (!friction_enabled_) law.mu_r = 0.0;
+  law.mu = preparation_friction_.value_or(s.friction);
+  if (preparation_friction_) law.mu_r = 0.0;
   return law;
 }
 
@@ -457,7 +457,7 @@ void DemEngine::compute_disc_pairs() {
   const double dt = dt_;
   dem::ContactLaw law = law_;
   law.mu = mu_between_discs();
-  if (!friction_enabled_) law.mu_r = 0.0;
+  if (preparation_friction_) law.mu_r = 0.0;
   const bool rolling = law.mu_r > 0.0;
   const bool bridges = adhesion_.enabled();
   const AdhesionLaw* const adhesion = &adhesion_;

@@ -72,7 +72,7 @@ class DemEngine final : public Engine {
   void remove_disc(int id) override;
   void fix_disc(int id) override;
   void remove_segment(int id) override;
-  void set_friction_enabled(bool enabled) override;
+  void set_preparation_friction(std::optional<double> mu) override;
   void set_gravity(const Vec2& g) override { gravity_accel_ = g / settings_.inertia_scale; }
   void set_segment_velocity(int id, const Vec2& velocity) override;
   void set_body_force(int id, const Vec2& force) override;
@@ -121,7 +121,7 @@ class DemEngine final : public Engine {
   };
 
   dem::ContactLaw law_for_wall(const Segment& s) const;
-  double mu_between_discs() const { return friction_enabled_ ? model_.friction : 0.0; }
+  double mu_between_discs() const { return preparation_friction_.value_or(model_.friction); }
   void rebuild_neighbour_list();
   /// Copies the history of every pair of `old` that is still in `pairs`.
   static void carry_history(std::vector<Pair>& pairs, const std::vector<Pair>& old);
@@ -144,7 +144,7 @@ class DemEngine final : public Engine {
   AdhesionLaw adhesion_;
   double list_reach_ = 0.0;  ///< gap up to which pairs enter the Verlet list: skin + adhesion range
   Vec2 gravity_accel_ = Vec2::Zero();  ///< g / inertia_scale: the weight's acceleration of a scaled mass
-  bool friction_enabled_ = true;
+  std::optional<double> preparation_friction_;  ///< set while a packing is prepared
   bool rebuild_pending_ = true;
   double max_drift2_ = 0.0;  ///< largest squared move since the last build, from the integration
   double wall_drift_ = 0.0;  ///< farthest a moving segment went since the last build
