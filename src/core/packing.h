@@ -21,11 +21,11 @@ struct Packing {
   std::size_t size() const { return centre.size(); }
 };
 
-/// What the preparation reached, for result.json.
 /// How near the scene's void ratio a preparation must come to have reached it (issue 4:
 /// 0.201 within 0.005); result.json says whether it did.
 constexpr double kVoidRatioTolerance = 0.005;
 
+/// What the preparation reached, for result.json.
 struct PackingReport {
   double target_void_ratio = 0.0;
   double void_ratio = 0.0;               ///< measured inside the wedge, one large diameter in from every boundary
