@@ -22,6 +22,14 @@ EngineMaker box2d_for(const Scene& s) {
   return [&s] { return make_deposition_engine(s); };
 }
 
+// The cache key of the scene's packing, on the engine that deposits it.
+nlohmann::json key_of(const Scene& s) { return packing_key(s, *make_deposition_engine(s)); }
+
+// `scene` written into `dir` as `name` and loaded back.
+Scene scene_from(const test::TempDir& dir, const nlohmann::json& scene, const std::string& name) {
+  return load_scene(test::write_scene(dir, scene, name));
+}
+
 // One generation shared by the tests below (it takes a few seconds).
 const Packing& generated(PackingReport* report_out = nullptr) {
   static const Scene scene = small();
@@ -158,44 +166,32 @@ TEST(PackingFile, ReadsRowsAndRejectsBadOnes) {
   EXPECT_THROW(read_packing_file(dir.file("missing.csv"), scene), InputError);
 }
 
-}  // namespace
-}  // namespace tiltbox
-
-namespace tiltbox {
-namespace {
-
 TEST(PackingCache, RunSettingsDoNotChangeThePackingKey) {
   // Deposition runs at pinned settings: changing the run's Box2D step must neither change
   // the packing nor invalidate its cache.
   test::TempDir dir("key");
   nlohmann::json s = test::small_scene();
-  const Scene plain = load_scene(test::write_scene(dir, s, "plain.json"));
+  const Scene plain = scene_from(dir, s, "plain.json");
   s["engines"]["box2d"]["time_step_s"] = 2.5e-4;
-  const Scene finer = load_scene(test::write_scene(dir, s, "finer.json"));
-  EXPECT_EQ(packing_key(plain, *make_deposition_engine(plain)), packing_key(finer, *make_deposition_engine(finer)));
+  const Scene finer = scene_from(dir, s, "finer.json");
+  EXPECT_EQ(key_of(plain), key_of(finer));
   EXPECT_EQ(make_engine("box2d", finer)->settings()["time_step_s"], 2.5e-4);
 }
-
-}  // namespace
-}  // namespace tiltbox
-
-namespace tiltbox {
-namespace {
 
 TEST(PackingCache, DepositionFrictionEntersTheKeyOnlyWhenSet) {
   // Frictionless packings cached before the key existed must stay valid; a rough
   // deposition is another packing.
   test::TempDir dir("key-friction");
   nlohmann::json s = test::small_scene();
-  const Scene plain = load_scene(test::write_scene(dir, s, "plain.json"));
+  const Scene plain = scene_from(dir, s, "plain.json");
   s["packing"]["deposition_friction"] = 0.0;
-  const Scene zero = load_scene(test::write_scene(dir, s, "zero.json"));
+  const Scene zero = scene_from(dir, s, "zero.json");
   s["packing"]["deposition_friction"] = 0.2;
-  const Scene rough = load_scene(test::write_scene(dir, s, "rough.json"));
-  const nlohmann::json key = packing_key(plain, *make_deposition_engine(plain));
+  const Scene rough = scene_from(dir, s, "rough.json");
+  const nlohmann::json key = key_of(plain);
   EXPECT_FALSE(key.contains("deposition_friction"));
-  EXPECT_EQ(key, packing_key(zero, *make_deposition_engine(zero)));
-  EXPECT_NE(key, packing_key(rough, *make_deposition_engine(rough)));
+  EXPECT_EQ(key, key_of(zero));
+  EXPECT_NE(key, key_of(rough));
 }
 
 TEST(PackingDensity, DepositionFrictionLoosensThePacking) {
