@@ -115,7 +115,9 @@ def plot(studies, png):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-    except ImportError:
+    except ImportError:  # loudly: the plot is part of the page
+        print(f"bench_report: no plot ({png}): this python ({sys.executable}) has no matplotlib; "
+              "Debian's /usr/bin/python3 has it once tools/setup has run", file=sys.stderr)
         return False
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for name, rows in studies.items():
@@ -159,7 +161,7 @@ def main():
              f"The chosen default is the cheapest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
-    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
+    for folder in sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []:
         runs = load_study(folder)
         if not runs:
             continue
@@ -220,6 +222,8 @@ def main():
         else:
             lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
         lines.append("")
+    if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
+        sys.exit(f"bench_report: no finished study under {root}; {out} left as it is")
     if plot(studies, out.with_name("benchmarks-pareto.png")):
         lines += ["![run time against error](benchmarks-pareto.png)", ""]
     out.write_text("\n".join(lines) + "\n")

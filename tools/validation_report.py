@@ -2,7 +2,9 @@
 """docs/validation.md from a validation sweep (tools/validate): per case, engine and
 material preset, the failure angle's mean and range over packing seeds against the
 experiment and the paper's DEM, the failure mode and depth, and the run time; then the
-ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2).
+ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2), the rise
+from dry to moist (A1 -> A2, B1 -> B2; the paper: about +5 deg) and the agreement of the
+two engines (issue 5: within 1 deg).
 
     tools/validation_report.py runs/validation docs/validation.md
 """
@@ -36,10 +38,12 @@ def main():
              "passes 1 mm. `rods-paper` is exactly the paper's model, `rods-calibrated` adds rolling",
              "resistance fitted only to the direct shear test (docs/calibration.md). The dem engine runs at",
              "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
-             "allows 1 deg either side of it (issue 7's criterion).", "",
-             "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape, max depth) | experiment's failure | median wall (s) |",
+             "allows 1 deg either side of it (issue 7's criterion). The slip surface's deepest point is given",
+             "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.", "",
+             "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape; max depth per seed) | experiment's failure | median wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     means = {}
+    angles_by_seed = {}  # (case, engine, preset) -> {seed: failure angle}
     for case in CASES:
         for key in sorted(k for k in groups if k[0] == case):
             g = groups[key]
@@ -48,16 +52,18 @@ def main():
             exp = (float(g[0]["experiment_low_deg"]), float(g[0]["experiment_high_deg"])) if g[0]["experiment_low_deg"] else None
             mean = statistics.mean(angles) if angles else None
             means[key] = mean
+            angles_by_seed[key] = {r["seed"]: float(r["failure_angle_deg"]) for r in done}
             inside = "" if mean is None or exp is None else ("yes" if exp[0] <= mean <= exp[1] else "no")
             near = "" if mean is None or exp is None else ("yes" if exp[0] - 1 <= mean <= exp[1] + 1 else "no")
             shapes = sorted({r["slip_shape"] for r in done if r["slip_shape"]})
-            depth = max((float(r["slip_max_depth_m"]) for r in done if r["slip_max_depth_m"]), default=None)
+            depths = "; ".join(f"{r['seed']}: {100 * float(r['slip_max_depth_m']):.1f}"
+                               for r in sorted(done, key=lambda r: int(r["seed"])) if r["slip_max_depth_m"])
             walls = [float(r["wall_time_s"]) for r in done if r["wall_time_s"]]
             lines.append(
                 f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
                 f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "
                 f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(case, '')} | {inside} | {near} | "
-                f"{', '.join(shapes)}{'' if depth is None else f', {100 * depth:.1f} cm'} | {EXPERIMENT_FAILURE[case]} | "
+                f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[case]} | "
                 f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
     lines += ["", "## Ordering of the stabilized cases", "",
               "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
@@ -71,6 +77,28 @@ def main():
             holds = m["B1"] < min(m["C1"], m["D1"]) and max(m["C1"], m["D1"]) < min(m["D2"], m["C2"])
             order = " < ".join(f"{c} {v:.2f}" for c, v in sorted(m.items(), key=lambda kv: kv[1]))
             lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}.")
+    lines += ["", "## From dry to moist", "",
+              "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
+              "the paper's DEM: A1 25 -> A2 30 deg.", ""]
+    for engine in ("box2d", "dem"):
+        for preset in ("rods-paper", "rods-calibrated"):
+            for dry, moist in (("A1", "A2"), ("B1", "B2")):
+                a, b = means.get((dry, engine, preset)), means.get((moist, engine, preset))
+                if a is None or b is None:
+                    lines.append(f"- {engine}, {preset}, {dry} -> {moist}: not both run yet.")
+                else:
+                    lines.append(f"- {engine}, {preset}, {dry} -> {moist}: {a:.2f} -> {b:.2f} deg, {b - a:+.2f} deg.")
+    lines += ["", "## The two engines on the same case", "",
+              "Paired on the packing seeds both engines have finished, so the packing's scatter cancels.", ""]
+    for case in CASES:
+        for preset in ("rods-paper", "rods-calibrated"):
+            a, b = angles_by_seed.get((case, "box2d", preset), {}), angles_by_seed.get((case, "dem", preset), {})
+            seeds = sorted(set(a) & set(b), key=int)
+            if seeds:
+                diff = statistics.mean(b[s] - a[s] for s in seeds)
+                verdict = "within 1 deg" if abs(diff) <= 1.0 else "more than 1 deg apart"
+                lines.append(f"- {case}, {preset}, seeds {', '.join(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
+                             f"dem {statistics.mean(b[s] for s in seeds):.2f}, dem - box2d {diff:+.2f} deg: {verdict}.")
     if not rows:
         lines += ["", "No run of the validation sweep has finished yet."]
     out.write_text("\n".join(lines) + "\n")
