@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <tuple>
 #include <sys/wait.h>
 
 #include "core/errors.h"
@@ -39,6 +40,32 @@ TEST(SceneLoading, ShippedCaseScenesLoad) {
   const Scene a2 = load_and_validate(std::string(TILTBOX_SCENES_DIR) + "/A2.json");
   EXPECT_EQ(a2.adhesion.model, AdhesionLaw::Model::Constant);
   EXPECT_DOUBLE_EQ(a2.adhesion.force_N, 0.2);  // the paper's moist runs
+}
+
+// The calibration fits mu_r and nothing else (issue 4): each calibrated preset is the
+// paper's rods with a rolling resistance, the type I fit larger than the type II one
+// (docs/calibration.md: 0.0545 on shear-I, 0.0157 on shear-II).
+TEST(SceneLoading, CalibratedPresetsAreThePapersRodsPlusRollingResistanceOnly) {
+  const std::string b1 = std::string(TILTBOX_SCENES_DIR) + "/B1.json";
+  const Material paper = load_scene(b1).material;
+  EXPECT_EQ(paper.rolling_friction, 0.0);
+  double previous = 1.0;
+  for (const char* preset : {"rods-calibrated", "rods-calibrated-II"}) {
+    const Material m = load_scene(b1, {SceneOverride::parse(std::string("/material=\"") + preset + "\"")}).material;
+    EXPECT_EQ(m.name, preset);
+    EXPECT_GT(m.rolling_friction, 0.0) << preset;
+    EXPECT_LT(m.rolling_friction, previous) << preset;
+    previous = m.rolling_friction;
+    for (auto [field, value, expected] : {std::tuple{"density", m.density, paper.density},
+                                          {"friction_deg", m.friction_deg, paper.friction_deg},
+                                          {"kn", m.kn, paper.kn},
+                                          {"ks", m.ks, paper.ks},
+                                          {"eta_n", m.eta_n, paper.eta_n},
+                                          {"eta_s", m.eta_s, paper.eta_s},
+                                          {"restitution", m.restitution, paper.restitution}}) {
+      EXPECT_EQ(value, expected) << preset << " " << field;
+    }
+  }
 }
 
 TEST(SceneLoading, OverridesApplyBeforeValidation) {

@@ -36,7 +36,8 @@ def main():
              f"Made by `{command}` at commit `{commit}` (a resumable `tiltbox sweep`, runs/validation/).",
              "Failure angle = slope-surface inclination when the watched surface rods' mean displacement",
              "passes 1 mm. `rods-paper` is exactly the paper's model, `rods-calibrated` adds rolling",
-             "resistance fitted only to the direct shear test (docs/calibration.md). The dem engine runs at",
+             "resistance fitted only to the type I direct shear test, `rods-calibrated-II` the same fitted on",
+             "the type II box, the rods of cases B, C and D (docs/calibration.md). The dem engine runs at",
              "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
              "allows 1 deg either side of it (issue 7's criterion). The slip surface's deepest point is given",
              "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.", "",
@@ -65,10 +66,13 @@ def main():
                 f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(case, '')} | {inside} | {near} | "
                 f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[case]} | "
                 f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
+    # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
+    # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
+    presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
     lines += ["", "## Ordering of the stabilized cases", "",
               "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
     for engine in ("box2d", "dem"):
-        for preset in ("rods-paper", "rods-calibrated"):
+        for preset in presets:
             m = {c: means.get((c, engine, preset)) for c in ("B1", "C1", "D1", "D2", "C2")}
             if any(v is None for v in m.values()):
                 missing = [c for c, v in m.items() if v is None]
@@ -81,9 +85,11 @@ def main():
               "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
               "the paper's DEM: A1 25 -> A2 30 deg.", ""]
     for engine in ("box2d", "dem"):
-        for preset in ("rods-paper", "rods-calibrated"):
+        for preset in presets:
             for dry, moist in (("A1", "A2"), ("B1", "B2")):
                 a, b = means.get((dry, engine, preset)), means.get((moist, engine, preset))
+                if a is None and b is None:
+                    continue
                 if a is None or b is None:
                     lines.append(f"- {engine}, {preset}, {dry} -> {moist}: not both run yet.")
                 else:
@@ -91,7 +97,7 @@ def main():
     lines += ["", "## The two engines on the same case", "",
               "Paired on the packing seeds both engines have finished, so the packing's scatter cancels.", ""]
     for case in CASES:
-        for preset in ("rods-paper", "rods-calibrated"):
+        for preset in presets:
             a, b = angles_by_seed.get((case, "box2d", preset), {}), angles_by_seed.get((case, "dem", preset), {})
             seeds = sorted(set(a) & set(b), key=int)
             if seeds:
