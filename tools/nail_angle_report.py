@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
-"""docs/nail-angle.md (+ nail-angle.png) from the nail-angle sweep
+"""docs/nail-angle.md (+ nail-angle.png) from a nail-angle sweep
 (tiltbox sweep scenes/sweeps/nail-angle.json): the failure angle against the nails'
-installation angle to the surface, mean and range over packing seeds, the optimum, and
-where it lies against the sigma_3 direction of the unreinforced slope.
+installation angle to the surface, mean and range over packing seeds, the change against
+the same slope without nails (paired by seed), the optimum, and where it lies against the
+sigma_3 direction of the unreinforced slope.
 
-    tools/nail_angle_report.py runs/sweeps/nail-angle docs/nail-angle.md [--unreinforced RESULT.json]
-                               [--sweep scenes/sweeps/nail-angle.json]
+    tools/nail_angle_report.py runs/sweeps/nail-angle docs/nail-angle.md
+        [--sweep scenes/sweeps/nail-angle.json] [--baseline RESULT.json ...] [--stress RESULT.json]
 
---unreinforced names a run of the same slope without nails and with an analysis block: its
-principal stress cells at failure give the measured sigma_1 direction (sigma_3 lies at 90 deg
-to it), and its failure angle is the baseline the nails are measured against. --sweep names
-the sweep file the runs came from (default: the D-case study); its description heads the page.
+--sweep names the sweep file the runs came from (default: the D-case study); its description
+heads the page. --baseline names runs of the same slope without nails, one per packing seed,
+made the same way as the sweep's (checkpoints included: on Box2D they change the broad
+phase's order, docs/checkpoints.md); each nail run is compared with the one on its seed.
+--stress names an unreinforced run with an analysis block: its principal stress at failure
+gives the measured sigma_1 direction, and sigma_3 lies at 90 deg to it.
 """
 import argparse
 import csv
@@ -22,26 +25,39 @@ import sys
 POINTER = "/reinforcement/nails/angle_to_surface_deg"
 
 
+def packing_seed(result):
+    """The packing seed a result.json ran on: its /packing/seed override, else its scene's."""
+    for o in result.get("overrides", []):
+        if o.startswith("/packing/seed="):
+            return int(o.split("=", 1)[1])
+    return int(json.loads(pathlib.Path(result["scene_file"]).read_text())["packing"]["seed"])
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("folder", type=pathlib.Path)
     parser.add_argument("out", type=pathlib.Path)
-    parser.add_argument("--unreinforced", type=pathlib.Path)
     parser.add_argument("--sweep", type=pathlib.Path, default=pathlib.Path("scenes/sweeps/nail-angle.json"))
+    parser.add_argument("--baseline", type=pathlib.Path, nargs="+", default=[])
+    parser.add_argument("--stress", type=pathlib.Path)
     args = parser.parse_args()
     folder, out = args.folder, args.out
-    sigma3 = baseline = None
-    if args.unreinforced:
-        r = json.loads(args.unreinforced.read_text())
-        s1 = r.get("analysis", {}).get("at_failure", {}).get("region_sigma1_to_surface_deg")
+
+    baseline = {}  # packing seed -> failure angle without nails
+    for path in args.baseline:
+        r = json.loads(path.read_text())
+        baseline[packing_seed(r)] = r["failure_angle_deg"]
+    sigma3 = None
+    if args.stress:
+        s1 = json.loads(args.stress.read_text()).get("analysis", {}).get("at_failure", {}).get("region_sigma1_to_surface_deg")
         sigma3 = None if s1 is None else 90.0 - s1
-        baseline = r.get("failure_angle_deg")
     description = json.loads(args.sweep.read_text()).get("description", "")
+
     rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
-    by_angle = {}
+    by_angle = {}  # angle -> {seed: failure angle}
     for r in rows:
         if r["status"] == "completed" and r["failure_angle_deg"]:
-            by_angle.setdefault(float(r[POINTER]), []).append(float(r["failure_angle_deg"]))
+            by_angle.setdefault(float(r[POINTER]), {})[int(r["seed"])] = float(r["failure_angle_deg"])
     lines = ["# Nail angle: failure angle against the installation angle", "",
              f"Made by `tiltbox sweep {args.sweep}` then",
              f"`tools/nail_angle_report.py {' '.join(sys.argv[1:])}`.", "", description, "",
@@ -53,43 +69,62 @@ def main():
         out.write_text("\n".join(lines) + "\n")
         print(f"wrote {out}")
         return
-    lines += ["| angle to surface (deg) | seeds | mean failure angle (deg) | range (deg) |", "|---|---|---|---|"]
-    means = {a: statistics.mean(v) for a, v in by_angle.items()}
+
+    means = {a: statistics.mean(v.values()) for a, v in by_angle.items()}
+    # The change the nails make on each seed's own packing: the seeds' scatter cancels.
+    gains = {a: [x - baseline[s] for s, x in v.items() if s in baseline] for a, v in by_angle.items()}
+    if baseline:
+        lines += [f"Without nails (seeds {', '.join(str(s) for s in sorted(baseline))}): "
+                  + ", ".join(f"{baseline[s]:.2f}" for s in sorted(baseline))
+                  + f" deg, mean {statistics.mean(baseline.values()):.2f} "
+                  f"({', '.join(str(p) for p in args.baseline)}).", ""]
+    lines += ["| angle to surface (deg) | seeds | failure angle per seed (deg) | mean (deg) | range (deg) | change against no nails, paired by seed (mean; range) |",
+              "|---|---|---|---|---|---|"]
     for a in sorted(by_angle):
-        v = by_angle[a]
-        lines.append(f"| {a:g} | {len(v)} | {means[a]:.2f} | {min(v):.2f}-{max(v):.2f} |")
+        v, g = by_angle[a], gains[a]
+        per_seed = ", ".join(f"{s}: {v[s]:.2f}" for s in sorted(v))
+        change = f"{statistics.mean(g):+.2f}; {min(g):+.2f} to {max(g):+.2f}" if g else ""
+        lines.append(f"| {a:g} | {len(v)} | {per_seed} | {means[a]:.2f} | {min(v.values()):.2f}-{max(v.values()):.2f} | {change} |")
     best = max(means, key=means.get)
-    lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg)."]
-    if baseline is not None:
-        lines.append(f"Without nails the same slope fails at {baseline:.2f} deg ({args.unreinforced}): "
-                     f"the best nails add {means[best] - baseline:+.2f} deg, the worst {min(means.values()) - baseline:+.2f}.")
+    lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg"
+              + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "") + ")."]
     if sigma3 is not None:
         lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure "
-                     f"(from {args.unreinforced}): the optimum is {best - sigma3:+.1f} deg from it.")
+                     f"(from {args.stress}): the optimum is {best - sigma3:+.1f} deg from it.")
+    if not plot(by_angle, means, baseline, sigma3, out.with_suffix(".png")):
+        print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "
+              "Debian's /usr/bin/python3 has it once tools/setup has run", file=sys.stderr)
+    else:
+        lines += ["", f"![nail angle]({out.with_suffix('.png').name})"]
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+def plot(by_angle, means, baseline, sigma3, png):
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        xs = sorted(by_angle)
-        fig, ax = plt.subplots(figsize=(7, 4))
-        ax.errorbar(xs, [means[a] for a in xs],
-                    yerr=[[means[a] - min(by_angle[a]) for a in xs], [max(by_angle[a]) - means[a] for a in xs]], fmt="o-")
-        ax.axvline(57.5, ls="--", color="grey", label="paper's sigma_3 (57.5)")
-        if baseline is not None:
-            ax.axhline(baseline, ls="-.", color="green", label=f"no nails ({baseline:.2f})")
-        if sigma3 is not None:
-            ax.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
-        ax.set_xlabel("nail angle to the surface (deg)")
-        ax.set_ylabel("failure angle (deg)")
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(out.with_suffix(".png"), dpi=120)
-        lines += ["", f"![nail angle]({out.with_suffix('.png').name})"]
-    except ImportError:  # loudly: the plot is part of the page
-        print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "
-              "Debian's /usr/bin/python3 has it once tools/setup has run", file=sys.stderr)
-    out.write_text("\n".join(lines) + "\n")
-    print(f"wrote {out}")
+    except ImportError:  # the caller says so aloud: the plot is part of the page
+        return False
+    xs = sorted(by_angle)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for s in sorted({s for v in by_angle.values() for s in v}):
+        pts = [(a, by_angle[a][s]) for a in xs if s in by_angle[a]]
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], ".", alpha=0.5, label=f"seed {s}")
+    ax.plot(xs, [means[a] for a in xs], "o-", color="black", label="mean over seeds")
+    ax.axvline(57.5, ls="--", color="grey", label="paper's sigma_3 (57.5)")
+    if sigma3 is not None:
+        ax.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
+    if baseline:
+        b = statistics.mean(baseline.values())
+        ax.axhline(b, ls="-.", color="green", label=f"no nails ({b:.2f})")
+    ax.set_xlabel("nail angle to the surface (deg)")
+    ax.set_ylabel("failure angle (deg)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    return True
 
 
 if __name__ == "__main__":
