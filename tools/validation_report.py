@@ -28,13 +28,28 @@ def main():
     rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
     command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "tools/validate"
     commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
-    groups = {}
+    groups = {}  # (case, engine, preset) -> its runs
     for r in rows:
         preset = r.get("/material", "").strip('"')
         groups.setdefault((r["scene"], r["engine"], preset), []).append(r)
+    # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
+    # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
+    presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
     lines = ["# Validation: every case against the experiments", "",
-             f"Made by `{command}` at commit `{commit}` (a resumable `tiltbox sweep`, runs/validation/).",
-             "Failure angle = slope-surface inclination when the watched surface rods' mean displacement",
+             f"Made by `{command}` at commit `{commit}` (a resumable `tiltbox sweep`, runs/validation/)."]
+    table, angles_by_seed = case_table(groups)
+    means = {k: statistics.mean(v.values()) if v else None for k, v in angles_by_seed.items()}
+    lines += table + ordering_section(means, presets) + moisture_section(means, presets)
+    lines += engines_section(angles_by_seed, presets)
+    if not rows:
+        lines += ["", "No run of the validation sweep has finished yet."]
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+def case_table(groups):
+    """The table of every case, engine and preset, and each one's failure angle per seed."""
+    lines = ["Failure angle = slope-surface inclination when the watched surface rods' mean displacement",
              "passes 1 mm. `rods-paper` is exactly the paper's model, `rods-calibrated` adds rolling",
              "resistance fitted only to the type I direct shear test, `rods-calibrated-II` the same fitted on",
              "the type II box, the rods of cases B, C and D (docs/calibration.md). The dem engine runs at",
@@ -43,7 +58,6 @@ def main():
              "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.", "",
              "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape; max depth per seed) | experiment's failure | median wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    means = {}
     angles_by_seed = {}  # (case, engine, preset) -> {seed: failure angle}
     for case in CASES:
         for key in sorted(k for k in groups if k[0] == case):
@@ -52,7 +66,6 @@ def main():
             angles = [float(r["failure_angle_deg"]) for r in done]
             exp = (float(g[0]["experiment_low_deg"]), float(g[0]["experiment_high_deg"])) if g[0]["experiment_low_deg"] else None
             mean = statistics.mean(angles) if angles else None
-            means[key] = mean
             angles_by_seed[key] = {r["seed"]: float(r["failure_angle_deg"]) for r in done}
             inside = "" if mean is None or exp is None else ("yes" if exp[0] <= mean <= exp[1] else "no")
             near = "" if mean is None or exp is None else ("yes" if exp[0] - 1 <= mean <= exp[1] + 1 else "no")
@@ -66,11 +79,12 @@ def main():
                 f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(case, '')} | {inside} | {near} | "
                 f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[case]} | "
                 f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
-    # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
-    # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
-    presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
-    lines += ["", "## Ordering of the stabilized cases", "",
-              "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
+    return lines, angles_by_seed
+
+
+def ordering_section(means, presets):
+    lines = ["", "## Ordering of the stabilized cases", "",
+             "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
     for engine in ("box2d", "dem"):
         for preset in presets:
             m = {c: means.get((c, engine, preset)) for c in ("B1", "C1", "D1", "D2", "C2")}
@@ -81,9 +95,13 @@ def main():
             holds = m["B1"] < min(m["C1"], m["D1"]) and max(m["C1"], m["D1"]) < min(m["D2"], m["C2"])
             order = " < ".join(f"{c} {v:.2f}" for c, v in sorted(m.items(), key=lambda kv: kv[1]))
             lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}.")
-    lines += ["", "## From dry to moist", "",
-              "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
-              "the paper's DEM: A1 25 -> A2 30 deg.", ""]
+    return lines
+
+
+def moisture_section(means, presets):
+    lines = ["", "## From dry to moist", "",
+             "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
+             "the paper's DEM: A1 25 -> A2 30 deg.", ""]
     for engine in ("box2d", "dem"):
         for preset in presets:
             for dry, moist in (("A1", "A2"), ("B1", "B2")):
@@ -94,8 +112,12 @@ def main():
                     lines.append(f"- {engine}, {preset}, {dry} -> {moist}: not both run yet.")
                 else:
                     lines.append(f"- {engine}, {preset}, {dry} -> {moist}: {a:.2f} -> {b:.2f} deg, {b - a:+.2f} deg.")
-    lines += ["", "## The two engines on the same case", "",
-              "Paired on the packing seeds both engines have finished, so the packing's scatter cancels.", ""]
+    return lines
+
+
+def engines_section(angles_by_seed, presets):
+    lines = ["", "## The two engines on the same case", "",
+             "Paired on the packing seeds both engines have finished, so the packing's scatter cancels.", ""]
     for case in CASES:
         for preset in presets:
             a, b = angles_by_seed.get((case, "box2d", preset), {}), angles_by_seed.get((case, "dem", preset), {})
@@ -105,10 +127,7 @@ def main():
                 verdict = "within 1 deg" if abs(diff) <= 1.0 else "more than 1 deg apart"
                 lines.append(f"- {case}, {preset}, seeds {', '.join(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
                              f"dem {statistics.mean(b[s] for s in seeds):.2f}, dem - box2d {diff:+.2f} deg: {verdict}.")
-    if not rows:
-        lines += ["", "No run of the validation sweep has finished yet."]
-    out.write_text("\n".join(lines) + "\n")
-    print(f"wrote {out}")
+    return lines
 
 
 if __name__ == "__main__":
