@@ -4,9 +4,16 @@
 same packing seed, the Pareto front, and the fastest setting within 0.5 deg.
 
     tools/bench_report.py runs/bench docs/benchmarks.md
+
+runs/ is not in git and a new machine starts without it, so every finished run's
+result.json and each study's invocations are first copied to docs/data/bench/ (beside the
+page, in git), and the page is made from that archive: a study can be finished on a later
+machine, and the page can always be remade from what is committed.
 """
 import json
 import pathlib
+import re
+import shutil
 import statistics
 import sys
 
@@ -36,6 +43,33 @@ def runaway_angle(result, folder):
     rows = list(csv.DictReader(open(series)))
     return first_runaway([float(r["slope_angle_deg"]) for r in rows],
                          [float(r["watched_displacement_m"]) for r in rows], RUNAWAY_M_PER_DEG, RUNAWAY_WINDOW_DEG)
+
+
+def invocations(folder):
+    """The study's command lines, each with its commit, oldest first."""
+    commands = []
+    if (folder / "command.txt").exists():  # the first form: one invocation, its commit apart
+        commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
+        commands.append(f"{(folder / 'command.txt').read_text().strip()}  # at commit {commit}")
+    if (folder / "commands.txt").exists():
+        commands += [c for c in (folder / "commands.txt").read_text().splitlines() if c.strip()]
+    return commands
+
+
+def archive_runs(root, store):
+    """Copy the finished runs and the invocations of every study under root into store."""
+    for folder in sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []:
+        finished = [r for r in sorted(folder.glob("*/seed*/result.json"))
+                    if json.loads(r.read_text()).get("status") == "completed"]
+        if not finished:
+            continue
+        for result in finished:
+            dest = store / folder.name / result.parent.parent.name / result.parent.name / "result.json"
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(result, dest)
+        kept = invocations(store / folder.name)
+        (store / folder.name / "commands.txt").write_text(
+            "\n".join(kept + [c for c in invocations(folder) if c not in kept]) + "\n")
 
 
 def load_study(folder):
@@ -141,16 +175,58 @@ def plot(studies, png):
     return True
 
 
+KEPT_NOTE = ("*Kept from the previous page: this study's runs are not on the machine that wrote it "
+             "(runs/ is not in git and a new machine starts empty), so the section is carried over "
+             "as it was, not regenerated.*")
+
+
+def previous_sections(page):
+    """The study sections of the page as last written, by study name: each kept verbatim
+    when its runs are gone, so a new machine never erases a measured study."""
+    sections, name = {}, None
+    for line in page.read_text().splitlines() if page.exists() else []:
+        if line.startswith("![run time against error]"):
+            continue  # the plot link is re-added at the end
+        if line.startswith("## "):
+            name = line[3:].strip()
+            sections[name] = [line]
+        elif name is not None:
+            sections[name].append(line)
+    for lines in sections.values():
+        while lines and not lines[-1].strip():
+            lines.pop()
+        if KEPT_NOTE not in lines:
+            lines[1:1] = ["", KEPT_NOTE]
+    return sections
+
+
+def rows_of_section(lines):
+    """Setting, cost and mean |error| read back from a kept section's table, for the plot."""
+    kind = next((m.group(1) for m in (re.match(r"Cost: median (\w+) time", l) for l in lines) if m), "wall")
+    rows = []
+    for line in lines:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 14 or not cells[12 if kind == "CPU" else 11].replace(".", "").isdigit():
+            continue
+        mean_abs = float(cells[6]) if cells[6] else None
+        rows.append({"setting": cells[0].replace(" (Pareto)", ""), "mean_abs": mean_abs,
+                     "cost": float(cells[12 if kind == "CPU" else 11]), "cost_kind": kind})
+    return sorted(rows, key=lambda r: r["cost"])
+
+
 def fmt(x, digits=2):
     return "" if x is None else f"{x:.{digits}f}"
 
 
 def main():
     root, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    store = out.parent / "data" / "bench"
+    archive_runs(root, store)
     studies = {}
     lines = ["# Run time against error", "",
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
-             "rewrites this page from the runs). Each setting runs the scene on several packing seeds; its",
+             "rewrites this page from the runs, archived with their invocations in docs/data/bench/, so a",
+             "study can be finished on a later machine). Each setting runs the scene on several packing seeds; its",
              "error is the paired difference to the reference setting (the finest value of every axis at",
              "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Times",
              "are medians over the seeds, measured with two or more runs sharing the machine's two cores",
@@ -161,18 +237,13 @@ def main():
              f"The chosen default is the cheapest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
-    for folder in sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []:
+    for folder in sorted(p for p in store.iterdir() if p.is_dir()) if store.is_dir() else []:
         runs = load_study(folder)
         if not runs:
             continue
         rows = summarize(runs)
         studies[folder.name] = rows
-        commands = []
-        if (folder / "command.txt").exists():  # the first form: one invocation, its commit apart
-            commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
-            commands.append(f"{(folder / 'command.txt').read_text().strip()}  # at commit {commit}")
-        if (folder / "commands.txt").exists():
-            commands += [c for c in (folder / "commands.txt").read_text().splitlines() if c.strip()]
+        commands = invocations(folder)
         exp = rows[0]["experiment"]
         lines += [f"## {folder.name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
         if exp:
@@ -194,7 +265,6 @@ def main():
                          f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
                          f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {fmt(r['cpu'], 0)} | "
                          f"{r['ms_per_step']:.1f} |")
-        import re
         planned = set()
         for c in commands:
             seeds = re.search(r'--seeds "([^"]*)"', c)
@@ -223,8 +293,14 @@ def main():
             lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
         lines.append("")
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
-        sys.exit(f"bench_report: no finished study under {root}; {out} left as it is")
-    if plot(studies, out.with_name("benchmarks-pareto.png")):
+        sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
+    kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
+    for name, section in sorted(kept.items()):
+        lines += section + [""]
+        print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",
+              file=sys.stderr)
+    plotted = dict(studies, **{n: rows_of_section(sec) for n, sec in kept.items()})
+    if plot(plotted, out.with_name("benchmarks-pareto.png")):
         lines += ["![run time against error](benchmarks-pareto.png)", ""]
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")

@@ -6,7 +6,13 @@ ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2), t
 from dry to moist (A1 -> A2, B1 -> B2; the paper: about +5 deg) and the agreement of the
 two engines (issue 5: within 1 deg).
 
-    tools/validation_report.py runs/validation docs/validation.md
+    tools/validation_report.py runs/validation docs/validation.md [--replace]
+
+runs/ is not in git and a new machine starts without it, so the table is made from every
+finished run of the sweep here together with those archived in docs/data/validation/ (a
+run here replaces its archived copy once it has finished), and the archive is then brought
+up to date, with the invocation that ran them: a later machine adds cases and seeds to the
+table instead of starting it again.
 """
 import csv
 import json
@@ -23,9 +29,56 @@ EXPERIMENT_FAILURE = {
 }
 
 
+def measured_groups(page):
+    """(case, engine, preset) of every row of the page as last written with a finished seed."""
+    keys = set()
+    for line in page.read_text().splitlines() if page.exists() else []:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 13 and cells[0] in CASES and cells[3].split("/")[0] not in ("", "0"):
+            keys.add(tuple(cells[:3]))
+    return keys
+
+
+def read_rows(path):
+    return list(csv.DictReader(open(path))) if path.exists() else []
+
+
+def merged_rows(current, archived):
+    """One row per run (its label): a finished run here, else the archived one, else the
+    unfinished row here (so the table shows it as not done)."""
+    by_label = {r["label"]: r for r in archived}
+    for r in current:
+        if r["status"] == "completed" or r["label"] not in by_label:
+            by_label[r["label"]] = r
+    return list(by_label.values())
+
+
+def write_archive(store, rows, invocation):
+    store.mkdir(parents=True, exist_ok=True)
+    finished = [r for r in rows if r["status"] == "completed"]
+    fields = list(dict.fromkeys(f for r in finished for f in r))
+    with open(store / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows(sorted(finished, key=lambda r: r["label"]))
+    invocations = read_lines(store / "commands.txt")
+    if invocation not in invocations:
+        invocations.append(invocation)
+    (store / "commands.txt").write_text("\n".join(invocations) + "\n")
+    return invocations
+
+
+def read_lines(path):
+    return [line for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
+
+
 def main():
-    folder, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
-    rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
+    args = [a for a in sys.argv[1:] if a != "--replace"]
+    folder, out = pathlib.Path(args[0]), pathlib.Path(args[1])
+    store = out.parent / "data" / "validation"
+    rows = merged_rows(read_rows(folder / "results.csv"), read_rows(store / "results.csv"))
+    if not rows:  # the runs are not in git: never overwrite a committed table with an empty one
+        sys.exit(f"validation_report: no finished run under {folder} or {store}; {out} left as it is")
     command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "tools/validate"
     commit = (folder / "commit.txt").read_text().strip() if (folder / "commit.txt").exists() else "?"
     groups = {}  # (case, engine, preset) -> its runs
@@ -35,14 +88,22 @@ def main():
     # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
     # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
     presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
+    # The runs are not in git and a new machine starts without them: a sweep of a few cases
+    # must not erase the rows of the others, measured on an earlier machine.
+    lost = sorted(measured_groups(out) - {k for k, g in groups.items() if any(r["status"] == "completed" for r in g)})
+    if lost and "--replace" not in sys.argv:
+        sys.exit(f"validation_report: neither {folder} nor {store} holds the runs behind {len(lost)} measured rows of {out} ("
+                 + ", ".join(" ".join(k) for k in lost) + "); rerun them, or pass --replace to drop them. "
+                 f"{out} left as it is")
+    invocations = write_archive(store, rows, f"{command}  # at commit {commit}")
     lines = ["# Validation: every case against the experiments", "",
-             f"Made by `{command}` at commit `{commit}` (a resumable `tiltbox sweep`, runs/validation/)."]
+             "Made by these invocations, each a resumable `tiltbox sweep` (runs/validation/; the finished",
+             "runs archived in docs/data/validation/, so a later machine adds to the table):", ""]
+    lines += [f"    {c}" for c in invocations] + [""]
     table, angles_by_seed = case_table(groups)
     means = {k: statistics.mean(v.values()) if v else None for k, v in angles_by_seed.items()}
     lines += table + ordering_section(means, presets) + moisture_section(means, presets)
     lines += engines_section(angles_by_seed, presets)
-    if not rows:
-        lines += ["", "No run of the validation sweep has finished yet."]
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
 
