@@ -89,10 +89,18 @@ def overrides_of(runs_of_setting):
     return ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")) or "(scene and engine defaults)"
 
 
+def is_engine_setting(runs_of_setting):
+    """Only engine settings can become an engine's default: the tilt rate and the record
+    interval are the protocol, the same for every engine, and stay the scene's to set."""
+    r = next(iter(runs_of_setting.values()))
+    return all(o.startswith("/engines/") for o in r.get("overrides", []) if not o.startswith("/packing/seed="))
+
+
 def reference_of(runs):
     """The setting errors are measured against: "ref" once it has run; until then the
-    study's "default", so a partial study still shows how far each setting moves from it."""
-    return "ref" if "ref" in runs else ("default" if "default" in runs else "ref")
+    study's "default", so a partial study still shows how far each setting moves from it;
+    None while neither has run."""
+    return "ref" if "ref" in runs else ("default" if "default" in runs else None)
 
 
 def summarize(runs):
@@ -110,6 +118,7 @@ def summarize(runs):
         rows.append({
             "setting": setting,
             "overrides": overrides_of(by_seed),
+            "engine_setting": is_engine_setting(by_seed),
             "seeds": sorted(by_seed),
             "angles": angles,
             "mean": statistics.mean(angles.values()) if angles else None,
@@ -234,7 +243,8 @@ def main():
              "Pareto front and the choice, is CPU time where every run of a study recorded it (the jobs",
              "sharing the cores disturb it least) and wall time otherwise (runs of binaries that did not",
              "record it); each study says which.",
-             f"The chosen default is the cheapest setting whose mean |error| stays within {TOLERANCE_DEG} deg.",
+             f"The chosen default is the cheapest engine setting whose mean |error| stays within {TOLERANCE_DEG} deg",
+             "(the tilt rate and the record interval are the protocol, the scene's for both engines).",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
     for folder in sorted(p for p in store.iterdir() if p.is_dir()) if store.is_dir() else []:
@@ -249,12 +259,14 @@ def main():
         if exp:
             lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
         ref_name = reference_of(runs)
-        if ref_name != "ref":
+        if ref_name is None:
+            lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
+        elif ref_name != "ref":
             lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                       "on the same seeds. They say how far each setting moves the angle from the current default, "
                       "not how far either is from converged, and no default is chosen from them.", ""]
         lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""]
-        lines += [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
+        lines += [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name or 'ref'} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         front = pareto(rows)
         for r in rows:
@@ -283,14 +295,21 @@ def main():
             lines.append("")
         if ref_name != "ref":
             lines.append("No default is chosen: the reference has not run.")
-        elif ok:
-            best = min(ok, key=lambda r: r["cost"])
-            lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} within {TOLERANCE_DEG} deg of the "
-                         f"reference: **{best['setting']}** ({best['overrides']}), median {best['cost']:.0f} s of "
-                         f"{best['cost_kind']} time per run, "
-                         f"mean |error| {best['mean_abs']:.2f} deg over {best['paired_seeds']} seeds.")
+        elif any(r["engine_setting"] for r in ok):
+            best = min((r for r in ok if r["engine_setting"]), key=lambda r: r["cost"])
+            lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
+                         f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "
+                         f"{best['cost']:.0f} s of {best['cost_kind']} time per run, mean |error| "
+                         f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} seeds.")
         else:
-            lines.append(f"No setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
+            lines.append(f"No engine setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
+        protocol = sorted((r for r in ok if not r["engine_setting"]), key=lambda r: r["cost"])
+        if protocol and ref_name == "ref":
+            lines.append("")
+            lines.append("Protocol settings within the same tolerance (not an engine's default: the scenes set them, "
+                         "for both engines alike): " + "; ".join(
+                             f"{r['setting']} ({r['overrides']}), {r['cost']:.0f} s, mean |error| {r['mean_abs']:.2f} deg"
+                             for r in protocol) + ".")
         lines.append("")
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")

@@ -34,8 +34,11 @@ struct Box2DSettings {
   // 0.5 ms: at 1 ms every A1 packing failed 0.5-1.7 deg earlier than at 0.5 ms, where
   // Box2D agrees with the dem engine within 0.4 deg per packing (docs/results.md).
   double time_step_s = 1.0 / 2000.0;
-  int velocity_iterations = 50;  // 8/3 left 1 % overlaps and a 0.45 mm/s creep (docs/results.md)
-  int position_iterations = 20;
+  // 20/8: the fastest engine setting within 0.5 deg of the converged angle on both A1 and the
+  // moist A2 (docs/benchmarks.md: mean |error| 0.07 and 0.01 deg, against 0.19 and 0.35 at
+  // the former 50/20, for 1.9 and 2.5 times less CPU); 8/3 reads 1.1 deg low on A2.
+  int velocity_iterations = 20;
+  int position_iterations = 8;
   double length_unit_m = 0.001;
 
   /// Reads `/engines/box2d` (absent members keep their defaults).
