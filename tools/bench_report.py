@@ -85,8 +85,14 @@ def load_study(folder):
 
 
 def overrides_of(runs_of_setting):
+    """The setting's overrides; for none, the engine settings its binary defaulted to, since
+    a default can change (Box2D's iterations did in session 13)."""
     r = next(iter(runs_of_setting.values()))
-    return ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")) or "(scene and engine defaults)"
+    overrides = ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed="))
+    if overrides:
+        return overrides
+    ran = ", ".join(f"{k}={v}" for k, v in sorted(r.get("engine_settings", {}).items()))
+    return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
 
 
 def is_engine_setting(runs_of_setting):
@@ -184,6 +190,7 @@ def plot(studies, png):
     return True
 
 
+DEFAULTS_HEADING = "Each engine's default, over all its studies"
 KEPT_NOTE = ("*Kept from the previous page: this study's runs are not on the machine that wrote it "
              "(runs/ is not in git and a new machine starts empty), so the section is carried over "
              "as it was, not regenerated.*")
@@ -201,6 +208,7 @@ def previous_sections(page):
             sections[name] = [line]
         elif name is not None:
             sections[name].append(line)
+    sections.pop(DEFAULTS_HEADING, None)  # not a study: remade from the studies every time
     for lines in sections.values():
         while lines and not lines[-1].strip():
             lines.pop()
@@ -223,6 +231,26 @@ def rows_of_section(lines):
     return sorted(rows, key=lambda r: r["cost"])
 
 
+def engine_defaults(within, kept):
+    """An engine's default must hold on every case studied: the engine setting within the
+    tolerance on every study of that engine whose reference has run, cheapest in total."""
+    lines = [f"## {DEFAULTS_HEADING}", ""]
+    for name in sorted(kept):
+        lines.append(f"- {name}: kept from an earlier page (below), its choice stated there; not part of the choice here.")
+    for engine in sorted({name.rsplit("-", 1)[1] for name in within}):
+        names = sorted(n for n in within if n.rsplit("-", 1)[1] == engine)
+        common = set.intersection(*(set(within[n]) for n in names))
+        if not common:
+            lines.append(f"- {engine} ({', '.join(names)}): no engine setting is within {TOLERANCE_DEG} deg on all of them.")
+            continue
+        best = min(common, key=lambda s: sum(within[n][s]["cost"] for n in names))
+        per_study = "; ".join(f"{n}: mean |error| {within[n][best]['mean_abs']:.2f} deg, {within[n][best]['cost']:.0f} s"
+                              for n in names)
+        lines.append(f"- {engine}: **{best}** ({within[names[0]][best]['overrides']}), the cheapest engine setting "
+                     f"within {TOLERANCE_DEG} deg on every study of it ({per_study}).")
+    return lines + [""]
+
+
 def fmt(x, digits=2):
     return "" if x is None else f"{x:.{digits}f}"
 
@@ -231,7 +259,7 @@ def main():
     root, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
     store = out.parent / "data" / "bench"
     archive_runs(root, store)
-    studies = {}
+    studies, within = {}, {}  # within: study -> its engine settings within the tolerance
     lines = ["# Run time against error", "",
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
              "rewrites this page from the runs, archived with their invocations in docs/data/bench/, so a",
@@ -247,6 +275,7 @@ def main():
              "(the tilt rate and the record interval are the protocol, the scene's for both engines).",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
+    header = list(lines)
     for folder in sorted(p for p in store.iterdir() if p.is_dir()) if store.is_dir() else []:
         runs = load_study(folder)
         if not runs:
@@ -287,6 +316,8 @@ def main():
         missing = sorted(planned - done)
         ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
               and r["paired_seeds"] == len(runs.get("ref", {}))] if ref_name == "ref" else []
+        if ref_name == "ref":
+            within[folder.name] = {r["setting"]: r for r in ok if r["engine_setting"]}
         lines.append("")
         if missing:
             lines.append(f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
@@ -314,6 +345,7 @@ def main():
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
+    lines[len(header):len(header)] = engine_defaults(within, kept)  # the page's conclusion first
     for name, section in sorted(kept.items()):
         lines += section + [""]
         print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",
