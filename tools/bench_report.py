@@ -239,20 +239,93 @@ def engine_defaults(within, kept):
         lines.append(f"- {name}: kept from an earlier page (below), its choice stated there; not part of the choice here.")
     for engine in sorted({name.rsplit("-", 1)[1] for name in within}):
         names = sorted(n for n in within if n.rsplit("-", 1)[1] == engine)
-        common = set.intersection(*(set(within[n]) for n in names))
+        ok = {n: within[n][0] for n in names}
+        common = set.intersection(*(set(ok[n]) for n in names))
         if not common:
             lines.append(f"- {engine} ({', '.join(names)}): no engine setting is within {TOLERANCE_DEG} deg on all of them.")
             continue
-        best = min(common, key=lambda s: sum(within[n][s]["cost"] for n in names))
-        per_study = "; ".join(f"{n}: mean |error| {within[n][best]['mean_abs']:.2f} deg, {within[n][best]['cost']:.0f} s"
+        best = min(common, key=lambda s: sum(ok[n][s]["cost"] for n in names))
+        per_study = "; ".join(f"{n}: mean |error| {ok[n][best]['mean_abs']:.2f} deg, {ok[n][best]['cost']:.0f} s"
                               for n in names)
-        lines.append(f"- {engine}: **{best}** ({within[names[0]][best]['overrides']}), the cheapest engine setting "
-                     f"within {TOLERANCE_DEG} deg on every study of it ({per_study}).")
+        unfinished = [f"{n} misses {', '.join(sorted({st for st, _ in within[n][1]}))}" for n in names if within[n][1]]
+        lines.append(f"- {engine}: **{best}** ({ok[names[0]][best]['overrides']}), the cheapest engine setting "
+                     f"within {TOLERANCE_DEG} deg on every study of it ({per_study})."
+                     + (f" Provisional while {'; '.join(unfinished)}." if unfinished else ""))
     return lines + [""]
 
 
 def fmt(x, digits=2):
     return "" if x is None else f"{x:.{digits}f}"
+
+
+def planned_runs(commands):
+    """(setting, seed) of every run the study's invocations asked for."""
+    planned = set()
+    for c in commands:
+        seeds = re.search(r'--seeds "([^"]*)"', c)
+        settings = re.search(r'--settings "([^"]*)"', c)
+        if seeds and settings:
+            planned |= {(st, int(sd)) for st in settings.group(1).split() for sd in seeds.group(1).split()}
+    return planned
+
+
+def table_lines(rows, ref_name):
+    lines = [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name or 'ref'} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    front = pareto(rows)
+    for r in rows:
+        per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
+        mark = " (Pareto)" if r["setting"] in front else ""
+        per_seed_runaway = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["runaway"].items()))
+        lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
+                     f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
+                     f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {fmt(r['cpu'], 0)} | "
+                     f"{r['ms_per_step']:.1f} |")
+    return lines
+
+
+def study_section(name, commands, runs, rows):
+    """A study's section, and (once its reference has run) its engine settings within the
+    tolerance, by name, with the runs still missing (None before the reference)."""
+    lines = [f"## {name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
+    exp = rows[0]["experiment"]
+    if exp:
+        lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
+    ref_name = reference_of(runs)
+    if ref_name is None:
+        lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
+    elif ref_name != "ref":
+        lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
+                  "on the same seeds. They say how far each setting moves the angle from the current default, "
+                  "not how far either is from converged, and no default is chosen from them.", ""]
+    lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""] + table_lines(rows, ref_name) + [""]
+    planned = planned_runs(commands)
+    done = {(st, sd) for st, by_seed in runs.items() for sd in by_seed}
+    missing = sorted(planned - done)
+    if missing:
+        lines += [f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
+                  + ", ".join(f"{st}/seed{sd}" for st, sd in missing) + "). No default is chosen from an "
+                  "incomplete study; what follows is provisional.", ""]
+    if ref_name != "ref":
+        return lines + ["No default is chosen: the reference has not run.", ""], None
+    ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
+          and r["paired_seeds"] == len(runs["ref"])]
+    engine_ok = [r for r in ok if r["engine_setting"]]
+    if engine_ok:
+        best = min(engine_ok, key=lambda r: r["cost"])
+        lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
+                     f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "
+                     f"{best['cost']:.0f} s of {best['cost_kind']} time per run, mean |error| "
+                     f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} seeds.")
+    else:
+        lines.append(f"No engine setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
+    protocol = sorted((r for r in ok if not r["engine_setting"]), key=lambda r: r["cost"])
+    if protocol:
+        lines += ["", "Protocol settings within the same tolerance (not an engine's default: the scenes set them, "
+                  "for both engines alike): " + "; ".join(
+                      f"{r['setting']} ({r['overrides']}), {r['cost']:.0f} s, mean |error| {r['mean_abs']:.2f} deg"
+                      for r in protocol) + "."]
+    return lines + [""], ({r["setting"]: r for r in engine_ok}, missing)
 
 
 def main():
@@ -280,68 +353,11 @@ def main():
         runs = load_study(folder)
         if not runs:
             continue
-        rows = summarize(runs)
-        studies[folder.name] = rows
-        commands = invocations(folder)
-        exp = rows[0]["experiment"]
-        lines += [f"## {folder.name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
-        if exp:
-            lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
-        ref_name = reference_of(runs)
-        if ref_name is None:
-            lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
-        elif ref_name != "ref":
-            lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
-                      "on the same seeds. They say how far each setting moves the angle from the current default, "
-                      "not how far either is from converged, and no default is chosen from them.", ""]
-        lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""]
-        lines += [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name or 'ref'} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        front = pareto(rows)
-        for r in rows:
-            per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
-            mark = " (Pareto)" if r["setting"] in front else ""
-            per_seed_runaway = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["runaway"].items()))
-            lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
-                         f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
-                         f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {fmt(r['cpu'], 0)} | "
-                         f"{r['ms_per_step']:.1f} |")
-        planned = set()
-        for c in commands:
-            seeds = re.search(r'--seeds "([^"]*)"', c)
-            settings = re.search(r'--settings "([^"]*)"', c)
-            if seeds and settings:
-                planned |= {(st, int(sd)) for st in settings.group(1).split() for sd in seeds.group(1).split()}
-        done = {(st, sd) for st, by_seed in runs.items() for sd in by_seed}
-        missing = sorted(planned - done)
-        ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
-              and r["paired_seeds"] == len(runs.get("ref", {}))] if ref_name == "ref" else []
-        if ref_name == "ref":
-            within[folder.name] = {r["setting"]: r for r in ok if r["engine_setting"]}
-        lines.append("")
-        if missing:
-            lines.append(f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
-                         + ", ".join(f"{st}/seed{sd}" for st, sd in missing) + "). No default is chosen from an "
-                         "incomplete study; what follows is provisional.")
-            lines.append("")
-        if ref_name != "ref":
-            lines.append("No default is chosen: the reference has not run.")
-        elif any(r["engine_setting"] for r in ok):
-            best = min((r for r in ok if r["engine_setting"]), key=lambda r: r["cost"])
-            lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
-                         f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "
-                         f"{best['cost']:.0f} s of {best['cost_kind']} time per run, mean |error| "
-                         f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} seeds.")
-        else:
-            lines.append(f"No engine setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
-        protocol = sorted((r for r in ok if not r["engine_setting"]), key=lambda r: r["cost"])
-        if protocol and ref_name == "ref":
-            lines.append("")
-            lines.append("Protocol settings within the same tolerance (not an engine's default: the scenes set them, "
-                         "for both engines alike): " + "; ".join(
-                             f"{r['setting']} ({r['overrides']}), {r['cost']:.0f} s, mean |error| {r['mean_abs']:.2f} deg"
-                             for r in protocol) + ".")
-        lines.append("")
+        studies[folder.name] = summarize(runs)
+        section, chosen = study_section(folder.name, invocations(folder), runs, studies[folder.name])
+        lines += section
+        if chosen is not None:
+            within[folder.name] = chosen
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}

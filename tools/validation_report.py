@@ -43,6 +43,10 @@ def read_rows(path):
     return list(csv.DictReader(open(path))) if path.exists() else []
 
 
+def read_lines(path):
+    return [line for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
+
+
 def merged_rows(current, archived):
     """One row per run (its label): a finished run here, else the archived one, else the
     unfinished row here (so the table shows it as not done)."""
@@ -68,8 +72,15 @@ def write_archive(store, rows, invocation):
     return invocations
 
 
-def read_lines(path):
-    return [line for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
+def refuse_to_drop_rows(page, groups, where):
+    """The runs are not in git and a new machine starts without them: a sweep of a few cases
+    must not erase the rows of the others, measured on an earlier machine."""
+    measured = {k for k, g in groups.items() if any(r["status"] == "completed" for r in g)}
+    lost = sorted(measured_groups(page) - measured)
+    if lost:
+        sys.exit(f"validation_report: {where} holds the runs behind {len(lost)} measured rows of {page} ("
+                 + ", ".join(" ".join(k) for k in lost) + "); rerun them, or pass --replace to drop them. "
+                 f"{page} left as it is")
 
 
 def main():
@@ -88,13 +99,8 @@ def main():
     # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
     # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
     presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
-    # The runs are not in git and a new machine starts without them: a sweep of a few cases
-    # must not erase the rows of the others, measured on an earlier machine.
-    lost = sorted(measured_groups(out) - {k for k, g in groups.items() if any(r["status"] == "completed" for r in g)})
-    if lost and "--replace" not in sys.argv:
-        sys.exit(f"validation_report: neither {folder} nor {store} holds the runs behind {len(lost)} measured rows of {out} ("
-                 + ", ".join(" ".join(k) for k in lost) + "); rerun them, or pass --replace to drop them. "
-                 f"{out} left as it is")
+    if "--replace" not in sys.argv:
+        refuse_to_drop_rows(out, groups, f"neither {folder} nor {store}")
     invocations = write_archive(store, rows, f"{command}  # at commit {commit}")
     lines = ["# Validation: every case against the experiments", "",
              "Made by these invocations, each a resumable `tiltbox sweep` (runs/validation/; the finished",
