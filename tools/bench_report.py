@@ -231,12 +231,15 @@ def rows_of_section(lines):
     return sorted(rows, key=lambda r: r["cost"])
 
 
-def engine_defaults(within, kept):
+def engine_defaults(within, kept, unreferenced):
     """An engine's default must hold on every case studied: the engine setting within the
     tolerance on every study of that engine whose reference has run, cheapest in total."""
     lines = [f"## {DEFAULTS_HEADING}", ""]
     for name in sorted(kept):
         lines.append(f"- {name}: kept from an earlier page (below), its choice stated there; not part of the choice here.")
+    for name in sorted(unreferenced):
+        lines.append(f"- {name}: its reference has not run, so it is not part of the choice; its section shows how "
+                     "far each setting moves the angle from the default.")
     for engine in sorted({name.rsplit("-", 1)[1] for name in within}):
         names = sorted(n for n in within if n.rsplit("-", 1)[1] == engine)
         ok = {n: within[n][0] for n in names}
@@ -361,7 +364,8 @@ def main():
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
-    lines[len(header):len(header)] = engine_defaults(within, kept)  # the page's conclusion first
+    unreferenced = [n for n in studies if n not in within]
+    lines[len(header):len(header)] = engine_defaults(within, kept, unreferenced)  # the page's conclusion first
     for name, section in sorted(kept.items()):
         lines += section + [""]
         print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",

@@ -36,7 +36,8 @@ struct Box2DSettings {
   double time_step_s = 1.0 / 2000.0;
   // 20/8: the fastest engine setting within 0.5 deg of the converged angle on both A1 and the
   // moist A2 (docs/benchmarks.md: mean |error| 0.07 and 0.01 deg, against 0.19 and 0.35 at
-  // the former 50/20, for 1.9 and 2.5 times less CPU); 8/3 reads 1.1 deg low on A2.
+  // the former 50/20, for 1.9 and 2.5 times less CPU); 8/3 reads 1.1 deg low on A2. The
+  // type II scenes ship 50/20: on B1 20/8 reads 0.87 deg lower, and no B1 reference has run.
   int velocity_iterations = 20;
   int position_iterations = 8;
   double length_unit_m = 0.001;
