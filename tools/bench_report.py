@@ -177,7 +177,8 @@ def plot(studies, png):
         line = ax.plot([r["cost"] for r in pts], [r["mean_abs"] for r in pts], "o", label=label)[0]
         for r in pts:
             ax.annotate(r["setting"], (r["cost"], r["mean_abs"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
-        front = [r for r in pts if r["setting"] in pareto(rows)]
+        on_front = set(pareto(rows))
+        front = [r for r in pts if r["setting"] in on_front]
         ax.plot([r["cost"] for r in front], [r["mean_abs"] for r in front], "-", color=line.get_color(), alpha=0.5)
     ax.axhline(TOLERANCE_DEG, color="grey", ls="--", lw=0.8)
     ax.set_xscale("log")
