@@ -36,3 +36,9 @@ add_dependencies(tiltbox_tests tiltbox)
 
 include(GoogleTest)
 gtest_discover_tests(tiltbox_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The benchmark report's choice of each engine's default (tools/bench_report.py), on
+# synthetic studies: a tool whose conclusion lands in docs is tested like the code.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME BenchReport.ChoosesTheDefault
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_report_test.py)

@@ -102,11 +102,30 @@ def is_engine_setting(runs_of_setting):
     return all(o.startswith("/engines/") for o in r.get("overrides", []) if not o.startswith("/packing/seed="))
 
 
+# What a study's errors are measured against, best first: "ref", the finest value of every
+# axis at once; "engref", the finest engine setting at the scene's own protocol (tilt rate,
+# record interval), which judges engine settings alone where "ref" costs too much (B1).
+REFERENCES = ("ref", "engref")
+
+
 def reference_of(runs):
-    """The setting errors are measured against: "ref" once it has run; until then the
-    study's "default", so a partial study still shows how far each setting moves from it;
-    None while neither has run."""
-    return "ref" if "ref" in runs else ("default" if "default" in runs else None)
+    """The setting errors are measured against: the best reference that has run; until one
+    has, the study's "default", so a partial study still shows how far each setting moves
+    from it; None while none of them has run."""
+    return next((name for name in REFERENCES + ("default",) if name in runs), None)
+
+
+def engine_settings_of(runs_of_setting):
+    """The engine settings every seed of a setting ran (result.json engine_settings), as a
+    sortable tuple, or None where the seeds differ (a "default" re-run by a binary whose
+    default had changed). The choice of a default compares these, not the labels: the
+    label "default" named 50/20 before session 13 and 20/8 after."""
+    ran = {tuple(sorted(r.get("engine_settings", {}).items())) for r in runs_of_setting.values()}
+    return ran.pop() if len(ran) == 1 else None
+
+
+def settings_text(ran):
+    return ", ".join(f"{k}={v}" for k, v in ran)
 
 
 def summarize(runs):
@@ -125,6 +144,7 @@ def summarize(runs):
             "setting": setting,
             "overrides": overrides_of(by_seed),
             "engine_setting": is_engine_setting(by_seed),
+            "engine_settings_ran": engine_settings_of(by_seed),
             "seeds": sorted(by_seed),
             "angles": angles,
             "mean": statistics.mean(angles.values()) if angles else None,
@@ -243,16 +263,19 @@ def engine_defaults(within, kept, unreferenced):
                      "far each setting moves the angle from the default.")
     for engine in sorted({name.rsplit("-", 1)[1] for name in within}):
         names = sorted(n for n in within if n.rsplit("-", 1)[1] == engine)
-        ok = {n: within[n][0] for n in names}
+        # Each study's passing rows by the engine settings they ran, so that a setting is
+        # matched across studies whatever it was called in each.
+        ok = {n: {r["engine_settings_ran"]: r for r in within[n][0].values() if r["engine_settings_ran"]}
+              for n in names}
         common = set.intersection(*(set(ok[n]) for n in names))
         if not common:
             lines.append(f"- {engine} ({', '.join(names)}): no engine setting is within {TOLERANCE_DEG} deg on all of them.")
             continue
-        best = min(common, key=lambda s: sum(ok[n][s]["cost"] for n in names))
-        per_study = "; ".join(f"{n}: mean |error| {ok[n][best]['mean_abs']:.2f} deg, {ok[n][best]['cost']:.0f} s"
-                              for n in names)
+        best = min(common, key=lambda ran: sum(ok[n][ran]["cost"] for n in names))
+        per_study = "; ".join(f"{n} ({ok[n][best]['setting']}): mean |error| {ok[n][best]['mean_abs']:.2f} deg "
+                              f"against {within[n][2]}, {ok[n][best]['cost']:.0f} s" for n in names)
         unfinished = [f"{n} misses {', '.join(sorted({st for st, _ in within[n][1]}))}" for n in names if within[n][1]]
-        lines.append(f"- {engine}: **{best}** ({ok[names[0]][best]['overrides']}), the cheapest engine setting "
+        lines.append(f"- {engine}: **{settings_text(best)}**, the cheapest engine setting "
                      f"within {TOLERANCE_DEG} deg on every study of it ({per_study})."
                      + (f" Provisional while {'; '.join(unfinished)}." if unfinished else ""))
     return lines + [""]
@@ -298,7 +321,12 @@ def study_section(name, commands, runs, rows):
     ref_name = reference_of(runs)
     if ref_name is None:
         lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
-    elif ref_name != "ref":
+    elif ref_name == "engref":
+        lines += ["The reference is `engref`, the finest engine setting at the scene's own protocol (its tilt "
+                  "rate and record interval): the full reference (`ref`, also at 0.5 deg/s and every 0.01 deg) "
+                  "has not run. The errors below judge engine settings alone; a protocol setting's difference "
+                  "to it mixes both axes and is not judged.", ""]
+    elif ref_name not in REFERENCES:
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
                   "not how far either is from converged, and no default is chosen from them.", ""]
@@ -310,10 +338,10 @@ def study_section(name, commands, runs, rows):
         lines += [f"**Incomplete: {len(done)} of {len(planned)} planned runs have finished** (missing: "
                   + ", ".join(f"{st}/seed{sd}" for st, sd in missing) + "). No default is chosen from an "
                   "incomplete study; what follows is provisional.", ""]
-    if ref_name != "ref":
+    if ref_name not in REFERENCES:
         return lines + ["No default is chosen: the reference has not run.", ""], None
-    ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG and r["setting"] != "ref"
-          and r["paired_seeds"] == len(runs["ref"])]
+    ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG
+          and r["setting"] not in REFERENCES and r["paired_seeds"] == len(runs[ref_name])]
     engine_ok = [r for r in ok if r["engine_setting"]]
     if engine_ok:
         best = min(engine_ok, key=lambda r: r["cost"])
@@ -323,13 +351,16 @@ def study_section(name, commands, runs, rows):
                      f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} seeds.")
     else:
         lines.append(f"No engine setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
-    protocol = sorted((r for r in ok if not r["engine_setting"]), key=lambda r: r["cost"])
+    mixed = [r["setting"] for r in engine_ok if r["engine_settings_ran"] is None]
+    if mixed:
+        lines += ["", f"Not comparable across studies, since their seeds ran different engine settings: {', '.join(mixed)}."]
+    protocol = sorted((r for r in ok if not r["engine_setting"] and ref_name == "ref"), key=lambda r: r["cost"])
     if protocol:
         lines += ["", "Protocol settings within the same tolerance (not an engine's default: the scenes set them, "
                   "for both engines alike): " + "; ".join(
                       f"{r['setting']} ({r['overrides']}), {r['cost']:.0f} s, mean |error| {r['mean_abs']:.2f} deg"
                       for r in protocol) + "."]
-    return lines + [""], ({r["setting"]: r for r in engine_ok}, missing)
+    return lines + [""], ({r["setting"]: r for r in engine_ok}, missing, ref_name)
 
 
 def main():
@@ -341,8 +372,10 @@ def main():
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
              "rewrites this page from the runs, archived with their invocations in docs/data/bench/, so a",
              "study can be finished on a later machine). Each setting runs the scene on several packing seeds; its",
-             "error is the paired difference to the reference setting (the finest value of every axis at",
-             "once) on the same seed, so the packing's own scatter (1-2 deg between seeds) cancels. Times",
+             "error is the paired difference to the reference setting (`ref`, the finest value of every axis",
+             "at once; where that costs more than a session, `engref`, the finest engine setting at the",
+             "scene's own tilt rate and record interval) on the same seed, so the packing's own scatter",
+             "(1-2 deg between seeds) cancels. Times",
              "are medians over the seeds, measured with two or more runs sharing the machine's two cores",
              "(and sometimes a build): compare them within a study, not with other pages. Cost, for the",
              "Pareto front and the choice, is CPU time where every run of a study recorded it (the jobs",

@@ -1,0 +1,93 @@
+"""Tests of tools/bench_report.py's choice of an engine's default (ctest: BenchReport).
+
+Synthetic studies, so each expectation follows from the numbers written here: the
+default must be the cheapest engine setting within 0.5 deg of its study's reference on
+every study of the engine, matched by the settings it ran, not by its label."""
+import importlib.machinery
+import importlib.util
+import pathlib
+import unittest
+
+TOOLS = pathlib.Path(__file__).resolve().parents[2] / "tools"
+loader = importlib.machinery.SourceFileLoader("bench_report", str(TOOLS / "bench_report.py"))
+spec = importlib.util.spec_from_loader("bench_report", loader)
+bench_report = importlib.util.module_from_spec(spec)
+loader.exec_module(bench_report)
+
+FAST = {"velocity_iterations": 20, "position_iterations": 8, "time_step_s": 0.0005}
+SLOW = {"velocity_iterations": 50, "position_iterations": 20, "time_step_s": 0.0005}
+FINE = {"velocity_iterations": 100, "position_iterations": 40, "time_step_s": 0.00025}
+
+
+def run(angle, cpu, settings, overrides=()):
+    return {"failure_angle_deg": angle, "wall_time_s": cpu, "cpu_time_s": cpu, "steps": 1000, "_runaway": None,
+            "overrides": ["/packing/seed=1", *overrides], "engine_settings": dict(settings),
+            "reference": {"experiment_deg": [23.0, 25.0]}}
+
+
+def study(name, setting_runs):
+    """setting -> {seed: result}; returns what study_section hands to engine_defaults."""
+    rows = bench_report.summarize(setting_runs)
+    commands = [f'tools/bench-accuracy scenes/{name}.json --seeds "1" --settings "{" ".join(setting_runs)}"']
+    lines, chosen = bench_report.study_section(name, commands, setting_runs, rows)
+    return lines, chosen
+
+
+class ReferenceTest(unittest.TestCase):
+    def test_the_full_reference_wins_then_the_engine_reference_then_the_default(self):
+        self.assertEqual(bench_report.reference_of({"ref": {}, "engref": {}, "default": {}}), "ref")
+        self.assertEqual(bench_report.reference_of({"engref": {}, "default": {}}), "engref")
+        self.assertEqual(bench_report.reference_of({"default": {}}), "default")
+        self.assertIsNone(bench_report.reference_of({"it20": {}}))
+
+    def test_errors_are_paired_differences_to_the_engine_reference(self):
+        runs = {"engref": {1: run(21.0, 900, FINE)}, "it20": {1: run(20.2, 100, FAST)},
+                "default": {1: run(21.1, 200, SLOW)}}
+        rows = {r["setting"]: r for r in bench_report.summarize(runs)}
+        self.assertAlmostEqual(rows["it20"]["bias"], -0.8)
+        self.assertAlmostEqual(rows["default"]["mean_abs"], 0.1)
+
+    def test_a_protocol_setting_is_not_judged_against_the_engine_reference(self):
+        runs = {"engref": {1: run(21.0, 900, FINE)}, "default": {1: run(21.1, 200, SLOW)},
+                "rate2": {1: run(21.2, 100, SLOW, ["/tilt/rate_deg_per_s=2.0"])}}
+        lines, (within, missing, ref_name) = study("B1", runs)
+        self.assertEqual(ref_name, "engref")
+        self.assertEqual(set(within), {"default"})
+        self.assertFalse(any("Protocol settings" in line for line in lines))
+
+
+class DefaultChoiceTest(unittest.TestCase):
+    def test_the_default_holds_on_every_study_matched_by_the_settings_it_ran(self):
+        # A1: both pass, the fast one is cheaper. B1: only the slow one passes. The row the
+        # slow one is in is called "default" on A1 and "scene50" on B1.
+        _, a1 = study("A1-box2d", {"ref": {1: run(22.0, 900, FINE)}, "it20": {1: run(22.1, 80, FAST)},
+                                   "default": {1: run(22.2, 150, SLOW)}})
+        _, b1 = study("B1-box2d", {"engref": {1: run(21.0, 5000, FINE)}, "it20": {1: run(20.2, 500, FAST)},
+                                   "scene50": {1: run(21.1, 1200, SLOW)}})
+        lines = bench_report.engine_defaults({"A1-box2d": a1, "B1-box2d": b1}, {}, [])
+        chosen = next(line for line in lines if line.startswith("- box2d:"))
+        self.assertIn(bench_report.settings_text(tuple(sorted(SLOW.items()))), chosen)
+        self.assertIn("A1-box2d (default)", chosen)
+        self.assertIn("B1-box2d (scene50)", chosen)
+        self.assertIn("against engref", chosen)
+
+    def test_seeds_that_ran_different_settings_are_not_a_setting(self):
+        runs = {"ref": {1: run(22.0, 900, FINE), 2: run(23.0, 900, FINE)},
+                "default": {1: run(22.1, 150, SLOW), 2: run(23.1, 80, FAST)}}
+        lines, (within, _, _) = study("A1-box2d", runs)
+        self.assertIsNone(within["default"]["engine_settings_ran"])
+        self.assertTrue(any("Not comparable" in line for line in lines))
+        defaults = bench_report.engine_defaults({"A1-box2d": (within, [], "ref")}, {}, [])
+        self.assertTrue(any("no engine setting is within" in line for line in defaults))
+
+    def test_no_setting_common_to_every_study_is_said_so(self):
+        _, a1 = study("A1-box2d", {"ref": {1: run(22.0, 900, FINE)}, "it20": {1: run(22.1, 80, FAST)},
+                                   "default": {1: run(23.2, 150, SLOW)}})
+        _, b1 = study("B1-box2d", {"engref": {1: run(21.0, 5000, FINE)}, "it20": {1: run(20.2, 500, FAST)},
+                                   "default": {1: run(21.1, 1200, SLOW)}})
+        lines = bench_report.engine_defaults({"A1-box2d": a1, "B1-box2d": b1}, {}, [])
+        self.assertTrue(any("no engine setting is within 0.5 deg on all of them" in line for line in lines))
+
+
+if __name__ == "__main__":
+    unittest.main()
