@@ -88,11 +88,15 @@ def overrides_of(runs_of_setting):
     """The setting's overrides; for none, the engine settings its binary defaulted to, since
     a default can change (Box2D's iterations did in session 13)."""
     r = next(iter(runs_of_setting.values()))
-    overrides = ", ".join(o for o in r.get("overrides", []) if not o.startswith("/packing/seed="))
-    if overrides:
-        return overrides
+    overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")]
+    overrides = ", ".join(overridden)
     ran = ", ".join(f"{k}={v}" for k, v in sorted(r.get("engine_settings", {}).items()))
-    return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
+    if not overrides:
+        return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
+    if ran and not any(o.startswith("/engines/") for o in overridden):
+        # A protocol setting runs at the engine settings of its binary and scene: name them.
+        return f"{overrides} (engine at its defaults then: {ran})"
+    return overrides
 
 
 def is_engine_setting(runs_of_setting):
