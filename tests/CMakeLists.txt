@@ -31,6 +31,7 @@ target_compile_options(tiltbox_tests PRIVATE $<$<CONFIG:Release>:-O1>)
 target_compile_definitions(tiltbox_tests PRIVATE
   TILTBOX_BINARY="$<TARGET_FILE:tiltbox>"
   TILTBOX_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  TILTBOX_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
   TILTBOX_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
 add_dependencies(tiltbox_tests tiltbox)
 

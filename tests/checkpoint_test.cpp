@@ -358,6 +358,48 @@ TEST(KillAndResume, UnsupportedOrMismatchedResumesExitWithCode2) {
   EXPECT_EQ(run_cli("run " + common + " --out " + dir.file("d") + " --checkpoint-every 1 --resume"), 2);
 }
 
+// tools/long-run carries a run across machines in segments: each one resumes from the
+// parked folder, runs a few seconds, is killed, and parks it again. On the dem engine the
+// result is the uninterrupted run's, bitwise (checkpoints cost it nothing).
+TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
+  test::TempDir dir("long-run");
+  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  // The uninterrupted run, whose packing also seeds the parked cache: the packing is not
+  // checkpointed, so a segment must not end inside the deposition.
+  const std::string store = dir.file("store"), cache = store + "/small/cache";
+  ASSERT_EQ(run_cli("run " + scene + " --engine dem --quiet --checkpoint-every 0.5 --cache-dir " + cache + " --out " +
+                    dir.file("whole")),
+            0);
+  const std::string segment = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
+                              " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR +
+                              "/long-run small --hours 0.00056";  // 2 s
+  const auto run_segment = [](const std::string& cmd) {
+    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  ASSERT_EQ(run_segment(segment + " --every 0.5 -- " + scene + " --engine dem"), 0);
+  // Starting it twice is an error; so is a later call without the start's command.
+  EXPECT_EQ(run_segment(segment + " -- " + scene), 2);
+  for (int i = 0; i < 40 && !std::filesystem::exists(store + "/small/out/result.json"); ++i) {
+    ASSERT_EQ(run_segment(segment), 0) << "segment " << i;
+  }
+  const nlohmann::json run = read_json(store + "/small/run.json");
+  const auto& segments = run.at("segments");
+  ASSERT_GE(segments.size(), 2u) << "the run finished in its first segment: nothing was carried";
+  EXPECT_EQ(segments.front().at("exit"), 137);  // killed
+  EXPECT_EQ(segments.back().at("exit"), 0);
+  const nlohmann::json whole = read_json(dir.file("whole/result.json"));
+  const nlohmann::json carried = read_json(store + "/small/out/result.json");
+  EXPECT_EQ(carried.at("status"), "completed");
+  EXPECT_EQ(carried.at("failure_angle_deg").get<double>(), whole.at("failure_angle_deg").get<double>());
+  EXPECT_EQ(carried.at("steps"), whole.at("steps"));
+  EXPECT_EQ(read_bytes(store + "/small/out/series.csv"), read_bytes(dir.file("whole/series.csv")));
+  EXPECT_FALSE(std::filesystem::exists(store + "/small/out/checkpoint.bin"));
+  // Once completed, a further call only says so.
+  EXPECT_EQ(run_segment(segment), 0);
+  EXPECT_EQ(read_json(store + "/small/run.json").at("segments").size(), segments.size());
+}
+
 TEST(Reproducibility, TheSameRunTwiceGivesBitwiseTheSameResultNumbers) {
   test::TempDir dir("repro");
   const std::string scene = test::write_scene(dir, checkpoint_scene());
