@@ -360,28 +360,30 @@ TEST(KillAndResume, UnsupportedOrMismatchedResumesExitWithCode2) {
 
 // tools/long-run carries a run across machines in segments: each one resumes from the
 // parked folder, runs a few seconds, is killed, and parks it again. On the dem engine the
-// result is the uninterrupted run's, bitwise (checkpoints cost it nothing).
+// result is that of the run without checkpoints, bitwise (checkpoints cost it nothing).
 TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   test::TempDir dir("long-run");
   const std::string scene = test::write_scene(dir, checkpoint_scene());
   // The uninterrupted run, whose packing also seeds the parked cache: the packing is not
   // checkpointed, so a segment must not end inside the deposition.
   const std::string store = dir.file("store"), cache = store + "/small/cache";
-  ASSERT_EQ(run_cli("run " + scene + " --engine dem --quiet --checkpoint-every 0.5 --cache-dir " + cache + " --out " +
+  ASSERT_EQ(run_cli("run " + scene + " --engine dem --quiet --cache-dir " + cache + " --out " +
                     dir.file("whole")),
             0);
-  const std::string segment = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
-                              " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR +
-                              "/long-run small --hours 0.00056";  // 2 s
+  const std::string tool = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
+                           " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR + "/long-run small";
+  // A segment of s seconds. Each one goes back to the last checkpoint, so on a loaded
+  // machine a fixed short segment might never reach the next: they grow by a second each.
+  const auto segment = [&tool](int seconds) { return tool + " --hours " + std::to_string(seconds / 3600.0); };
   const auto run_segment = [](const std::string& cmd) {
     const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
-  ASSERT_EQ(run_segment(segment + " --every 0.5 -- " + scene + " --engine dem"), 0);
+  ASSERT_EQ(run_segment(segment(2) + " --every 0.1 -- " + scene + " --engine dem"), 0);
   // Starting it twice is an error; so is a later call without the start's command.
-  EXPECT_EQ(run_segment(segment + " -- " + scene), 2);
-  for (int i = 0; i < 40 && !std::filesystem::exists(store + "/small/out/result.json"); ++i) {
-    ASSERT_EQ(run_segment(segment), 0) << "segment " << i;
+  EXPECT_EQ(run_segment(segment(2) + " -- " + scene), 2);
+  for (int i = 0; i < 30 && !std::filesystem::exists(store + "/small/out/result.json"); ++i) {
+    ASSERT_EQ(run_segment(segment(2 + i)), 0) << "segment " << i;
   }
   const nlohmann::json run = read_json(store + "/small/run.json");
   const auto& segments = run.at("segments");
@@ -396,7 +398,7 @@ TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   EXPECT_EQ(read_bytes(store + "/small/out/series.csv"), read_bytes(dir.file("whole/series.csv")));
   EXPECT_FALSE(std::filesystem::exists(store + "/small/out/checkpoint.bin"));
   // Once completed, a further call only says so.
-  EXPECT_EQ(run_segment(segment), 0);
+  EXPECT_EQ(run_segment(segment(2)), 0);
   EXPECT_EQ(read_json(store + "/small/run.json").at("segments").size(), segments.size());
 }
 

@@ -352,7 +352,8 @@ def study_section(name, commands, runs, rows):
         lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
                      f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "
                      f"{best['cost']:.0f} s of {best['cost_kind']} time per run, mean |error| "
-                     f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} seeds.")
+                     f"{best['mean_abs']:.2f} deg (largest {best['max_abs']:.2f}) over {best['paired_seeds']} "
+                     f"seed{'s' if best['paired_seeds'] != 1 else ''}.")
     else:
         lines.append(f"No engine setting is within {TOLERANCE_DEG} deg of the reference on every seed done yet.")
     mixed = [r["setting"] for r in engine_ok if r["engine_settings_ran"] is None]

@@ -34,12 +34,12 @@ struct Box2DSettings {
   // 0.5 ms: at 1 ms every A1 packing failed 0.5-1.7 deg earlier than at 0.5 ms, where
   // Box2D agrees with the dem engine within 0.4 deg per packing (docs/results.md).
   double time_step_s = 1.0 / 2000.0;
-  // 20/8: the fastest engine setting within 0.5 deg of the converged angle on both A1 and the
-  // moist A2 (docs/benchmarks.md: mean |error| 0.07 and 0.01 deg, against 0.19 and 0.35 at
-  // the former 50/20, for 1.9 and 2.5 times less CPU); 8/3 reads 1.1 deg low on A2. The
-  // type II scenes ship 50/20: on B1 20/8 reads 0.87 deg lower, and no B1 reference has run.
-  int velocity_iterations = 20;
-  int position_iterations = 8;
+  // 50/20: the cheapest engine setting within 0.5 deg of the converged angle on every case
+  // studied (docs/benchmarks.md, mean |error|: A1 0.19, moist A2 0.35, B1 0.14 deg). 20/8 is
+  // nearer on A1 and A2 (0.07, 0.01) for half the CPU, so those two scenes ship it, but it
+  // reads 0.74 deg low on B1 (seed 1), where it also creeps faster from the start of the tilt.
+  int velocity_iterations = 50;
+  int position_iterations = 20;
   double length_unit_m = 0.001;
 
   /// Reads `/engines/box2d` (absent members keep their defaults).
