@@ -90,7 +90,7 @@ def overrides_of(runs_of_setting):
     r = next(iter(runs_of_setting.values()))
     overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")]
     overrides = ", ".join(overridden)
-    ran = ", ".join(f"{k}={v}" for k, v in sorted(r.get("engine_settings", {}).items()))
+    ran = settings_text(sorted(r.get("engine_settings", {}).items()))
     if not overrides:
         return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
     if ran and not any(o.startswith("/engines/") for o in overridden):

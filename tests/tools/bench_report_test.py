@@ -56,15 +56,22 @@ class ReferenceTest(unittest.TestCase):
         self.assertFalse(any("Protocol settings" in line for line in lines))
 
 
+def a1_and_b1_defaults(a1_slow_angle, b1_slow_label):
+    """engine_defaults over two studies: A1 against ref (the fast setting passes, 0.1 deg
+    off; the slow one at a1_slow_angle against 22.0), B1 against engref (the fast setting
+    0.8 deg low, the slow one 0.1 deg off, in the row b1_slow_label)."""
+    _, a1 = study("A1-box2d", {"ref": {1: run(22.0, 900, FINE)}, "it20": {1: run(22.1, 80, FAST)},
+                               "default": {1: run(a1_slow_angle, 150, SLOW)}})
+    _, b1 = study("B1-box2d", {"engref": {1: run(21.0, 5000, FINE)}, "it20": {1: run(20.2, 500, FAST)},
+                               b1_slow_label: {1: run(21.1, 1200, SLOW)}})
+    return bench_report.engine_defaults({"A1-box2d": a1, "B1-box2d": b1}, {}, [])
+
+
 class DefaultChoiceTest(unittest.TestCase):
     def test_the_default_holds_on_every_study_matched_by_the_settings_it_ran(self):
         # A1: both pass, the fast one is cheaper. B1: only the slow one passes. The row the
         # slow one is in is called "default" on A1 and "scene50" on B1.
-        _, a1 = study("A1-box2d", {"ref": {1: run(22.0, 900, FINE)}, "it20": {1: run(22.1, 80, FAST)},
-                                   "default": {1: run(22.2, 150, SLOW)}})
-        _, b1 = study("B1-box2d", {"engref": {1: run(21.0, 5000, FINE)}, "it20": {1: run(20.2, 500, FAST)},
-                                   "scene50": {1: run(21.1, 1200, SLOW)}})
-        lines = bench_report.engine_defaults({"A1-box2d": a1, "B1-box2d": b1}, {}, [])
+        lines = a1_and_b1_defaults(22.2, "scene50")
         chosen = next(line for line in lines if line.startswith("- box2d:"))
         self.assertIn(bench_report.settings_text(tuple(sorted(SLOW.items()))), chosen)
         self.assertIn("A1-box2d (default)", chosen)
@@ -81,11 +88,8 @@ class DefaultChoiceTest(unittest.TestCase):
         self.assertTrue(any("no engine setting is within" in line for line in defaults))
 
     def test_no_setting_common_to_every_study_is_said_so(self):
-        _, a1 = study("A1-box2d", {"ref": {1: run(22.0, 900, FINE)}, "it20": {1: run(22.1, 80, FAST)},
-                                   "default": {1: run(23.2, 150, SLOW)}})
-        _, b1 = study("B1-box2d", {"engref": {1: run(21.0, 5000, FINE)}, "it20": {1: run(20.2, 500, FAST)},
-                                   "default": {1: run(21.1, 1200, SLOW)}})
-        lines = bench_report.engine_defaults({"A1-box2d": a1, "B1-box2d": b1}, {}, [])
+        # The slow setting now misses on A1 (1.2 deg), the fast one on B1.
+        lines = a1_and_b1_defaults(23.2, "default")
         self.assertTrue(any("no engine setting is within 0.5 deg on all of them" in line for line in lines))
 
 
