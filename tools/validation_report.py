@@ -12,7 +12,9 @@ runs/ is not in git and a new machine starts without it, so the table is made fr
 finished run of the sweep here together with those archived in docs/data/validation/ (a
 run here replaces its archived copy once it has finished), and the archive is then brought
 up to date, with the invocation that ran them: a later machine adds cases and seeds to the
-table instead of starting it again.
+table instead of starting it again. Rows archived from an earlier page rather than from
+their runs (docs/data/validation/reconstruct_7f2bd18.py) carry their group's median wall
+time in group_median_wall_s, which stands in for the run's own.
 """
 import csv
 import json
@@ -139,7 +141,10 @@ def case_table(groups):
             shapes = sorted({r["slip_shape"] for r in done if r["slip_shape"]})
             depths = "; ".join(f"{r['seed']}: {100 * float(r['slip_max_depth_m']):.1f}"
                                for r in sorted(done, key=lambda r: int(r["seed"])) if r["slip_max_depth_m"])
-            walls = [float(r["wall_time_s"]) for r in done if r["wall_time_s"]]
+            # A run archived from an earlier page keeps only its group's median wall time
+            # (group_median_wall_s), which then stands in for its own.
+            walls = [float(r["wall_time_s"] or r.get("group_median_wall_s") or "nan") for r in done]
+            walls = [w for w in walls if w == w]
             lines.append(
                 f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
                 f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "

@@ -1,0 +1,112 @@
+"""Tests of tools/validation_report.py (ctest: ValidationReport).
+
+The validation table is made from the runs on this machine and those archived in
+docs/data/validation/: a machine that runs a few cases must add them to the table, never
+erase the rows measured elsewhere. Synthetic runs, so each expectation follows from the
+numbers written here."""
+import csv
+import importlib.machinery
+import importlib.util
+import pathlib
+import subprocess
+import sys
+import tempfile
+import unittest
+
+TOOLS = pathlib.Path(__file__).resolve().parents[2] / "tools"
+SCRIPT = TOOLS / "validation_report.py"
+loader = importlib.machinery.SourceFileLoader("validation_report", str(SCRIPT))
+spec = importlib.util.spec_from_loader("validation_report", loader)
+validation_report = importlib.util.module_from_spec(spec)
+loader.exec_module(validation_report)
+
+
+def row(case, engine, preset, seed, angle, wall="", group_wall="", status="completed"):
+    r = {"label": f"{case}-{engine}-seed{seed}-material={preset}", "scene": case, "engine": engine,
+         "seed": str(seed), "/material": preset, "status": status,
+         "failure_angle_deg": "" if angle is None else str(angle), "experiment_low_deg": "23.0",
+         "experiment_high_deg": "25.0", "within_experiment": "", "slip_shape": "planar",
+         "slip_max_depth_m": "0.03", "wall_time_s": wall}
+    if group_wall:
+        r["group_median_wall_s"] = group_wall
+    return r
+
+
+def write_csv(path, rows):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fields = list(dict.fromkeys(f for r in rows for f in r))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows(rows)
+
+
+def table_row(page, case, engine, preset):
+    for line in page.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 13 and cells[:3] == [case, engine, preset]:
+            return cells
+    return None
+
+
+class ReportTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        root = pathlib.Path(self.tmp.name)
+        self.runs, self.page = root / "runs", root / "docs" / "validation.md"
+        self.archive = root / "docs" / "data" / "validation" / "results.csv"
+        self.runs.mkdir()
+        self.page.parent.mkdir(parents=True)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def report(self, *extra):
+        return subprocess.run([sys.executable, str(SCRIPT), str(self.runs), str(self.page), *extra],
+                              capture_output=True, text=True)
+
+    def test_a_new_run_joins_the_archived_rows(self):
+        write_csv(self.archive, [row("A1", "dem", "rods-paper", 1, 22.0, wall="400")])
+        write_csv(self.runs / "results.csv", [row("A1", "box2d", "rods-paper", 1, 21.0, wall="100")])
+        self.assertEqual(self.report().returncode, 0)
+        self.assertEqual(table_row(self.page, "A1", "dem", "rods-paper")[4], "22.00")
+        self.assertEqual(table_row(self.page, "A1", "box2d", "rods-paper")[4], "21.00")
+        with open(self.archive) as f:
+            archived = {r["label"] for r in csv.DictReader(f)}
+        self.assertEqual(archived, {"A1-dem-seed1-material=rods-paper", "A1-box2d-seed1-material=rods-paper"})
+        self.assertIn("dem - box2d +1.00 deg", self.page.read_text())
+
+    def test_a_measured_row_without_runs_is_not_dropped_unless_asked(self):
+        write_csv(self.runs / "results.csv", [row("A1", "box2d", "rods-paper", 1, 21.0, wall="100")])
+        self.assertEqual(self.report().returncode, 0)
+        (self.runs / "results.csv").unlink()
+        write_csv(self.runs / "results.csv", [row("A2", "box2d", "rods-paper", 1, 30.0, wall="100")])
+        self.archive.unlink()  # as on a machine where neither the runs nor the archive exist
+        before = self.page.read_text()
+        result = self.report()
+        self.assertNotEqual(result.returncode, 0)
+        self.assertIn("A1 box2d rods-paper", result.stderr)
+        self.assertEqual(self.page.read_text(), before)
+        self.assertEqual(self.report("--replace").returncode, 0)
+        self.assertIsNone(table_row(self.page, "A1", "box2d", "rods-paper"))
+
+    def test_a_finished_run_here_replaces_its_archived_copy_an_unfinished_one_does_not(self):
+        write_csv(self.archive, [row("A1", "box2d", "rods-paper", 1, 21.0, wall="100"),
+                                 row("A1", "box2d", "rods-paper", 2, 22.0, wall="100")])
+        write_csv(self.runs / "results.csv", [row("A1", "box2d", "rods-paper", 1, 21.5, wall="120"),
+                                              row("A1", "box2d", "rods-paper", 2, None, status="missing")])
+        self.assertEqual(self.report().returncode, 0)
+        cells = table_row(self.page, "A1", "box2d", "rods-paper")
+        self.assertEqual(cells[3], "2/2")
+        self.assertEqual(cells[5], "21.50-22.00")
+
+    def test_an_archived_group_median_stands_in_for_a_run_time_not_kept(self):
+        write_csv(self.archive, [row("A1", "dem", "rods-paper", s, 22.0 + s, group_wall="483") for s in (1, 2, 3)])
+        write_csv(self.runs / "results.csv", [row("A2", "dem", "rods-paper", 1, 30.0, wall="1000")])
+        self.assertEqual(self.report().returncode, 0)
+        self.assertEqual(table_row(self.page, "A1", "dem", "rods-paper")[12], "483")
+        self.assertEqual(table_row(self.page, "A2", "dem", "rods-paper")[12], "1000")
+
+
+if __name__ == "__main__":
+    unittest.main()
