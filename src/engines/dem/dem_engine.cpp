@@ -117,9 +117,10 @@ DemEngine::DemEngine(const ContactModel& model, const DemSettings& settings, dou
 
 std::vector<std::string> DemEngine::caveats() const {
   std::vector<std::string> out;
-  // Inertia scaling keeps statics exact and is validated on frictional discs only. With
-  // rolling resistance it reads low even with the time scale restored, under which the
-  // rolling law itself is invariant (docs/dem-engine.md; why is open).
+  // Inertia scaling keeps statics exact and is validated on frictional discs only. With the
+  // time scale restored it is the paper's model with both absolute dashpots divided by
+  // sqrt(S) (the rolling law is invariant), and rolling-resisted discs fail earlier with
+  // weaker dashpots: 1.6 deg on A1 at S = 100 (docs/dem-engine.md).
   if (settings_.inertia_scale > 1.0 && law_.mu_r > 0.0) {
     out.push_back(inertia_rolling_bias(settings_.inertia_scale, law_.mu_r));
   }
