@@ -116,6 +116,13 @@ def main():
     print(f"wrote {out}")
 
 
+def wall_time(run):
+    """The run's wall time; for a run archived from an earlier page, which kept only its
+    group's median (group_median_wall_s), that median. None when neither is known."""
+    t = run["wall_time_s"] or run.get("group_median_wall_s", "")
+    return float(t) if t else None
+
+
 def case_table(groups):
     """The table of every case, engine and preset, and each one's failure angle per seed."""
     lines = ["Failure angle = slope-surface inclination when the watched surface rods' mean displacement",
@@ -141,10 +148,7 @@ def case_table(groups):
             shapes = sorted({r["slip_shape"] for r in done if r["slip_shape"]})
             depths = "; ".join(f"{r['seed']}: {100 * float(r['slip_max_depth_m']):.1f}"
                                for r in sorted(done, key=lambda r: int(r["seed"])) if r["slip_max_depth_m"])
-            # A run archived from an earlier page keeps only its group's median wall time
-            # (group_median_wall_s), which then stands in for its own.
-            walls = [float(r["wall_time_s"] or r.get("group_median_wall_s") or "nan") for r in done]
-            walls = [w for w in walls if w == w]
+            walls = [w for w in map(wall_time, done) if w is not None]
             lines.append(
                 f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
                 f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "
