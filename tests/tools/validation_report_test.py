@@ -5,8 +5,6 @@ docs/data/validation/: a machine that runs a few cases must add them to the tabl
 erase the rows measured elsewhere. Synthetic runs, so each expectation follows from the
 numbers written here."""
 import csv
-import importlib.machinery
-import importlib.util
 import pathlib
 import subprocess
 import sys
@@ -14,11 +12,7 @@ import tempfile
 import unittest
 
 TOOLS = pathlib.Path(__file__).resolve().parents[2] / "tools"
-SCRIPT = TOOLS / "validation_report.py"
-loader = importlib.machinery.SourceFileLoader("validation_report", str(SCRIPT))
-spec = importlib.util.spec_from_loader("validation_report", loader)
-validation_report = importlib.util.module_from_spec(spec)
-loader.exec_module(validation_report)
+SCRIPT = TOOLS / "validation_report.py"  # run as the tools run it, on files
 
 
 def row(case, engine, preset, seed, angle, wall="", group_wall="", status="completed"):
