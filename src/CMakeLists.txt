@@ -31,6 +31,7 @@ add_library(tiltbox_analysis STATIC
   analysis/stress.cpp
   analysis/slope_cells.cpp
   analysis/micromechanics.cpp
+  analysis/reinforcement_loads.cpp
   analysis/vtk_writer.cpp
   analysis/pictures.cpp
   analysis/analysis_recorder.cpp

@@ -21,6 +21,7 @@ add_executable(tiltbox_tests
   checkpoint_test.cpp
   sweep_test.cpp
   reinforcement_test.cpp
+  reinforcement_loads_test.cpp
 )
 target_link_libraries(tiltbox_tests PRIVATE tiltbox_engines tiltbox_analysis GTest::gtest_main)
 target_compile_options(tiltbox_tests PRIVATE ${TILTBOX_WARNINGS})
@@ -40,10 +41,13 @@ gtest_discover_tests(tiltbox_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The benchmark report's choice of each engine's default (tools/bench_report.py) and the
 # validation table's merge of this machine's runs with the archived ones
-# (tools/validation_report.py), on synthetic data: a tool whose conclusion lands in docs is
+# (tools/validation_report.py), and the page of what the nails carried
+# (tools/reinforcement_report.py), on synthetic data: a tool whose conclusion lands in docs is
 # tested like the code.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME BenchReport.ChoosesTheDefault
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_report_test.py)
 add_test(NAME ValidationReport.AddsToTheArchivedTable
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/validation_report_test.py)
+add_test(NAME ReinforcementReport.TablesWhatTheNailsCarried
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/reinforcement_report_test.py)

@@ -197,10 +197,12 @@ TEST(FrozenBedCheckpoints, ASettlingCheckpointResumesBitwiseAndAForeignDiscIdIsR
 
 // The analysis recorder rides in the checkpoint (TiltHooks::save_observer): a run resumed
 // from a tilting checkpoint, with its tables holding rows written after that checkpoint
-// (as a killed run's would), writes the same tables and the same summary as the whole run.
+// (as a killed run's would), writes the same tables and the same summary as the whole run,
+// the loads on a nail included.
 TEST(AnalysisCheckpoints, AResumedRunWritesTheSameTablesAndSummaryAsTheWholeRun) {
   nlohmann::json j = checkpoint_scene();
   j["analysis"] = {{"every_deg", 0.5}, {"regions", {{{"name", "toe"}, {"x_m", {0.0, 0.08}}, {"y_m", {0.0, 0.03}}}}}};
+  j["reinforcement"] = {{"nails", {{"count", 1}, {"length_m", 0.03}, {"embedment_m", 0.025}, {"thickness_m", 0.005}}}};
   Fixture f(j);
   const EngineMaker make = [&] { return make_engine("box2d", f.scene); };
   CheckpointPlan plan;
@@ -208,7 +210,8 @@ TEST(AnalysisCheckpoints, AResumedRunWritesTheSameTablesAndSummaryAsTheWholeRun)
   plan.file = f.dir.file("checkpoint.bin");
   plan.identity = "analysed run";
   const std::string whole_dir = f.dir.file("whole"), resumed_dir = f.dir.file("resumed");
-  const std::vector<std::string> tables = {"cells.csv", "fabric.csv", "turnover.csv", "regions.csv"};
+  const std::vector<std::string> tables = {"cells.csv",     "fabric.csv",        "turnover.csv",
+                                           "regions.csv",   "reinforcement.csv", "reinforcement-sections.csv"};
   std::string tilting;
   AnalysisRecorder whole_recorder(f.scene, whole_dir);
   TiltHooks hooks;
@@ -243,6 +246,8 @@ TEST(AnalysisCheckpoints, AResumedRunWritesTheSameTablesAndSummaryAsTheWholeRun)
   EXPECT_EQ(resumed.failure_angle_deg, whole.failure_angle_deg);
 
   ASSERT_GE(whole_summary["states"].size(), 4u);  // start, every 0.5 deg, failure, end
+  ASSERT_EQ(whole_summary["reinforcement_at_failure"].size(), 1u) << "the nail's loads at failure";
+  EXPECT_GT(whole_summary["reinforcement_at_failure"][0]["contacts"].get<int>(), 0);
   for (const std::string& t : tables) {
     EXPECT_EQ(read_bytes(resumed_dir + "/analysis/" + t), read_bytes(whole_dir + "/analysis/" + t)) << t;
   }

@@ -6,9 +6,11 @@
 #include <filesystem>
 
 #include "analysis/pictures.h"
+#include "analysis/reinforcement_loads.h"
 #include "analysis/vtk_writer.h"
 #include "core/binary_io.h"
 #include "core/tilt_checkpoint.h"
+#include "core/tilt_protocol.h"
 
 namespace tiltbox {
 namespace {
@@ -55,6 +57,14 @@ const char* const kTurnoverHeader = "from_state,to_state,theta_lo_deg,theta_hi_d
 const char* const kRegionsHeader =
     "state,slope_deg,region,discs,sigma_xx_pa,sigma_yy_pa,sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_direction_deg,"
     "sigma1_to_surface_deg";
+const char* const kReinforcementHeader =
+    "state,slope_deg,kind,index,contacts,sliding_fraction,contact_force_x_n,contact_force_y_n,axial_n,normal_n,"
+    "weight_n,net_force_n,max_tension_n,max_compression_n,max_abs_shear_n,max_abs_moment_nm,max_moment_s_m,"
+    "max_moment_depth_m,displacement_m,rotation_deg";
+const char* const kSectionsHeader = "state,slope_deg,kind,index,s_m,depth_m,axial_n,shear_n,moment_nm";
+// Sections across a nail or strip at which its internal forces are tabled: every 1/20 of
+// its length (5 mm on the D cases' 10 cm sheets, 7.5 mm on a 15 cm strip).
+constexpr int kInclusionSections = 20;
 // Names the recorder's part of a checkpoint, so bytes of anything else are refused.
 const char* const kStateTag = "analysis-recorder-1";
 
@@ -107,6 +117,11 @@ AnalysisRecorder::AnalysisRecorder(const Scene& scene, const std::string& out_di
   std::filesystem::create_directories(dir_);
   files_ = {"analysis/cells.csv", "analysis/fabric.csv", "analysis/turnover.csv"};
   if (!scene.analysis.regions.empty()) files_.push_back("analysis/regions.csv");
+  has_inclusions_ = scene.reinforcement.nails || scene.reinforcement.tape;
+  if (has_inclusions_) {
+    files_.push_back("analysis/reinforcement.csv");
+    files_.push_back("analysis/reinforcement-sections.csv");
+  }
   next_analysis_box_deg_ = scene.tilt.initial_box_angle_deg + scene.analysis.every_deg;
 }
 
@@ -122,7 +137,39 @@ void AnalysisRecorder::open_tables(const std::vector<std::size_t>* keep_rows) {
   fabric_csv_ = open("fabric.csv", kFabricHeader);
   turnover_csv_ = open("turnover.csv", kTurnoverHeader);
   if (!scene_.analysis.regions.empty()) regions_csv_ = open("regions.csv", kRegionsHeader);
+  if (has_inclusions_) {
+    reinforcement_csv_ = open("reinforcement.csv", kReinforcementHeader);
+    sections_csv_ = open("reinforcement-sections.csv", kSectionsHeader);
+  }
   started_ = true;
+}
+
+// Every table, in the order a checkpoint counts their rows (open or not).
+std::vector<const std::unique_ptr<CsvWriter>*> AnalysisRecorder::tables() const {
+  return {&cells_csv_, &fabric_csv_, &turnover_csv_, &regions_csv_, &reinforcement_csv_, &sections_csv_};
+}
+
+nlohmann::json AnalysisRecorder::record_inclusions(const TiltFrame& frame, const std::vector<Contact>& contacts,
+                                                   const std::string& name) {
+  nlohmann::json list = nlohmann::json::array();
+  const Vec2 gravity = gravity_in_box_frame(scene_.gravity, frame.record.box_angle_deg);
+  const std::string slope = exact(frame.record.slope_angle_deg);
+  for (const InclusionRef& ref : inclusions_of(frame.reinforcement, surface_)) {
+    const InclusionLoads l = inclusion_loads(ref, contacts, frame.now, start_discs_, gravity, surface_, kInclusionSections);
+    const std::string who = name + "," + slope + "," + ref.kind + "," + std::to_string(ref.index);
+    reinforcement_csv_->row(who + "," + std::to_string(l.contacts) + "," + exact(l.sliding_fraction) + "," +
+                            exact(l.contact_force_n.x()) + "," + exact(l.contact_force_n.y()) + "," + exact(l.axial_n) +
+                            "," + exact(l.normal_n) + "," + exact(l.weight_n) + "," + exact(l.net_force_n) + "," +
+                            exact(l.max_tension_n) + "," + exact(l.max_compression_n) + "," + exact(l.max_abs_shear_n) +
+                            "," + exact(l.max_abs_moment_nm) + "," + exact(l.max_moment_s_m) + "," +
+                            exact(l.max_moment_depth_m) + "," + exact(l.displacement_m) + "," + exact(l.rotation_deg));
+    for (const SectionForces& f : l.sections) {
+      sections_csv_->row(who + "," + exact(f.s_m) + "," + exact(f.depth_m) + "," + exact(f.axial_n) + "," +
+                         exact(f.shear_n) + "," + exact(f.moment_nm));
+    }
+    list.push_back(l.to_json());
+  }
+  return list;
 }
 
 std::string AnalysisRecorder::state_name(const std::string& label, double slope_deg) const {
@@ -231,6 +278,7 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
 
   nlohmann::json summary = a.summary_json();
   summary["state"] = name;
+  if (has_inclusions_) summary["reinforcement"] = record_inclusions(frame, contacts, name);
   states_.push_back(summary);
   KeptState kept{std::move(a), std::move(contacts), frame.now};
   if (label == "start") start_ = kept;
@@ -243,7 +291,7 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
 
 nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
   const auto wall_start = std::chrono::steady_clock::now();
-  for (const auto* table : {&cells_csv_, &fabric_csv_, &turnover_csv_, &regions_csv_}) {
+  for (const auto* table : tables()) {
     if (*table) (*table)->close();
   }
   if (scene_.output.pictures) {
@@ -297,6 +345,12 @@ nlohmann::json AnalysisRecorder::finish(const TiltResult& result) {
   if (failure_) out["at_failure"] = with_slid_layer(failure_->analysis);
   if (end_) out["at_end"] = with_slid_layer(end_->analysis);
   if (start_) out["at_start"] = start_->analysis.summary_json();
+  if (has_inclusions_) {  // what the nails and strips carried, from the states' summaries
+    for (const nlohmann::json& state : states_) {
+      if (state.value("state", "") == "failure") out["reinforcement_at_failure"] = state.at("reinforcement");
+      if (state.value("state", "") == "end") out["reinforcement_at_end"] = state.at("reinforcement");
+    }
+  }
   return out;
 }
 
@@ -306,7 +360,7 @@ std::string AnalysisRecorder::save_state() const {
   out.put(static_cast<std::uint8_t>(started_));
   if (!started_) return out.bytes();  // still settling: nothing analysed, no table open
   std::vector<std::size_t> rows;
-  for (const auto* table : {&cells_csv_, &fabric_csv_, &turnover_csv_, &regions_csv_}) {
+  for (const auto* table : tables()) {
     if (*table) rows.push_back((*table)->rows());
   }
   out.put_vector(rows);
@@ -342,7 +396,8 @@ void AnalysisRecorder::load_state(const std::string& bytes, const std::string& s
     return;  // checkpointed while settling: the recorder starts with the tilt, as in a fresh run
   }
   const std::vector<std::size_t> rows = in.get_vector<std::size_t>();
-  if (rows.size() != (scene_.analysis.regions.empty() ? 3u : 4u)) in.fail("another set of analysis tables");
+  const std::size_t tables_open = 3u + (scene_.analysis.regions.empty() ? 0u : 1u) + (has_inclusions_ ? 2u : 0u);
+  if (rows.size() != tables_open) in.fail("another set of analysis tables");
   try {
     states_ = nlohmann::json::parse(in.get_string()).get<std::vector<nlohmann::json>>();
   } catch (const nlohmann::json::exception&) {

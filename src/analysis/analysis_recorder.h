@@ -1,7 +1,8 @@
 #pragma once
 // Runs the micromechanics of a scene's `analysis` block during a tilt test (through
 // TiltHooks::on_frame) and writes its tables, ParaView files and pictures into
-// OUT/analysis/. States analysed: the start of tilting, every `every_deg` of box tilt,
+// OUT/analysis/ (with nails or tape strips, also what they carry: reinforcement.csv and
+// reinforcement-sections.csv). States analysed: the start of tilting, every `every_deg` of box tilt,
 // the failure record, and the last record.
 #include <memory>
 #include <optional>
@@ -46,12 +47,19 @@ class AnalysisRecorder {
   StateAnalysis analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now, const std::string& label,
                          double slope_deg, double box_deg) const;
   void analyse(const TiltFrame& frame, const std::string& label);
+  /// The loads on the nails and strips (reinforcement_loads.h): table rows, and the
+  /// state's summary.
+  nlohmann::json record_inclusions(const TiltFrame& frame, const std::vector<Contact>& contacts,
+                                   const std::string& name);
+  std::vector<const std::unique_ptr<CsvWriter>*> tables() const;
   std::string state_name(const std::string& label, double slope_deg) const;
 
   const Scene& scene_;
   std::string dir_;
   bool started_ = false;  ///< tilting has begun: the tables are open
+  bool has_inclusions_ = false;  ///< nails or tape strips: their loads are tabled
   std::unique_ptr<CsvWriter> cells_csv_, fabric_csv_, turnover_csv_, regions_csv_;
+  std::unique_ptr<CsvWriter> reinforcement_csv_, sections_csv_;
   std::vector<nlohmann::json> states_;
   std::vector<std::string> files_;
   std::optional<KeptState> previous_, start_, failure_, end_;

@@ -149,6 +149,7 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       const int first = engine.add_rigid_body(body);
       for (int m = 0; m <= intervals; ++m) report.rigid_discs.push_back(first + m);
       nail.discs = body.discs.size();
+      nail.first_disc = first;
       report.nails.push_back(nail);
     }
   }
@@ -174,6 +175,7 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       strip.rods = body.discs.size();
       if (!body.discs.empty()) {
         const int first = engine.add_rigid_body(body);
+        strip.first_disc = first;
         for (std::size_t m = 0; m < body.discs.size(); ++m) report.rigid_discs.push_back(first + static_cast<int>(m));
       }
       report.strips.push_back(strip);

@@ -19,12 +19,14 @@ struct ReinforcementReport {
   struct Strip {
     double along_from_m = 0.0, along_to_m = 0.0;
     std::size_t rods = 0;
+    int first_disc = -1;  ///< the cluster's discs are first_disc .. first_disc + rods - 1 (none: -1)
   };
   struct Nail {
     double head_along_m = 0.0;
     Vec2 head = Vec2::Zero(), tip = Vec2::Zero();  ///< on the surface, and the embedded end
     std::size_t discs = 0;
     std::size_t rods_removed = 0;
+    int first_disc = -1;  ///< the sheet's discs are first_disc .. first_disc + discs - 1, outer end first
   };
   std::vector<Strip> strips;
   std::vector<Nail> nails;

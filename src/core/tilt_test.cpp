@@ -304,7 +304,8 @@ class TiltRun {
 
   // A fresh model: build it, freeze the deep discs if asked, prepare the settling.
   void start() {
-    const ReinforcementReport reinforcement = build_tilt_model(scene_, *engine_, packing_);
+    reinforcement_ = build_tilt_model(scene_, *engine_, packing_);
+    const ReinforcementReport& reinforcement = reinforcement_;
     result_.reinforcement = reinforcement.to_json();
     if (scene_.tilt.freeze_below_depth_m) {
       engine_->snapshot(snap_);
@@ -338,7 +339,8 @@ class TiltRun {
     if (c.packing.centre != packing_.centre || c.packing.radius != packing_.radius) {
       throw InputError(plan_.resume->source, "", "was made from another packing than this run's");
     }
-    result_.reinforcement = engine_.rebuild(scene_, packing_, c, plan_.resume->source).to_json();
+    reinforcement_ = engine_.rebuild(scene_, packing_, c, plan_.resume->source);
+    result_.reinforcement = reinforcement_.to_json();
     st_ = c.state;
     if (hooks_.load_observer) hooks_.load_observer(st_.observer_state, plan_.resume->source);
     wall_before_ = st_.wall_time_s;
@@ -396,7 +398,7 @@ class TiltRun {
       rec.contacts = engine_->touching_contact_count();
       rec.active_discs = static_cast<std::size_t>(st_.particles);
       rec.steps = engine_->steps_taken();
-      hooks_.on_frame({TiltFrame::Moment::Start, rec, *engine_, snap_, st_.start, st_.surface});
+      hooks_.on_frame({TiltFrame::Moment::Start, rec, *engine_, snap_, st_.start, st_.surface, reinforcement_});
     }
     if (hooks_.status) hooks_.status("tilting, watching " + std::to_string(st_.watched.size()) + " surface discs");
   }
@@ -464,7 +466,7 @@ class TiltRun {
       if (hooks_.on_frame) {
         const auto moment = failure_now ? TiltFrame::Moment::Failure
                                         : (last ? TiltFrame::Moment::End : TiltFrame::Moment::Tilting);
-        hooks_.on_frame({moment, rec, *engine_, snap_, st_.start, st_.surface});
+        hooks_.on_frame({moment, rec, *engine_, snap_, st_.start, st_.surface, reinforcement_});
       }
       if (last) {
         result_.final_box_angle_deg = rec.box_angle_deg;
@@ -528,6 +530,7 @@ class TiltRun {
   TiltState st_;
   DiscSnapshot snap_;  ///< the latest state read back from the engine
   TiltResult result_;
+  ReinforcementReport reinforcement_;  ///< of the model being run (ids are the same after a rebuild)
 };
 
 }  // namespace

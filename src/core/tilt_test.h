@@ -85,6 +85,7 @@ struct TiltFrame {
   const DiscSnapshot& now;
   const DiscSnapshot& start;        ///< when tilting began
   const SurfaceLine& surface;       ///< settled, at the start of tilting
+  const ReinforcementReport& reinforcement;  ///< what build_reinforcement built (empty: none)
 };
 
 struct TiltHooks {
