@@ -305,12 +305,11 @@ class TiltRun {
   // A fresh model: build it, freeze the deep discs if asked, prepare the settling.
   void start() {
     reinforcement_ = build_tilt_model(scene_, *engine_, packing_);
-    const ReinforcementReport& reinforcement = reinforcement_;
-    result_.reinforcement = reinforcement.to_json();
+    result_.reinforcement = reinforcement_.to_json();
     if (scene_.tilt.freeze_below_depth_m) {
       engine_->snapshot(snap_);
       std::vector<std::uint8_t> rigid(snap_.size(), 0);  // a nail or a strip moves as a whole: never frozen
-      for (int id : reinforcement.rigid_discs) rigid[static_cast<std::size_t>(id)] = 1;
+      for (int id : reinforcement_.rigid_discs) rigid[static_cast<std::size_t>(id)] = 1;
       const SurfaceLine packed = fit_surface(snap_, 2.0 * d_max_, 2.0 * d_max_, scene_.box.length - 2.0 * d_max_);
       for (std::size_t i = 0; i < snap_.size(); ++i) {
         if (snap_.active[i] && !snap_.fixed[i] && !rigid[i] &&
