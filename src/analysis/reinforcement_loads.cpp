@@ -90,7 +90,7 @@ InclusionLoads inclusion_loads(const InclusionRef& ref, const std::vector<Contac
   double mass = 0.0;
   Vec2 moved = Vec2::Zero();
   for (std::size_t i = first; i < first + ref.discs; ++i) {
-    loads.push_back({now.position[i], now.mass[i] * gravity, 0.0, 0.0});
+    loads.push_back({now.position[i], now.mass[i] * gravity, 0.0, t.dot(now.position[i] - origin)});
     mass += now.mass[i];
     moved += now.mass[i] * (now.position[i] - start.position[i]);
   }
@@ -101,7 +101,8 @@ InclusionLoads inclusion_loads(const InclusionRef& ref, const std::vector<Contac
     const bool on_a = member(c.a), on_b = c.b.kind == BodyRef::Kind::Disc && member(c.b.index);
     if (on_a == on_b) continue;  // not touching it, or inside it
     const Vec2 f_on_b = contact_force_on_b(c);
-    loads.push_back({c.point, on_b ? f_on_b : Vec2(-f_on_b), on_b ? -c.rolling_moment : c.rolling_moment, 0.0});
+    loads.push_back({c.point, on_b ? f_on_b : Vec2(-f_on_b), on_b ? -c.rolling_moment : c.rolling_moment,
+                     t.dot(c.point - origin)});
     out.contact_force_n += loads.back().force;
     ++out.contacts;
     if (c.sliding) ++sliding;
@@ -110,7 +111,6 @@ InclusionLoads inclusion_loads(const InclusionRef& ref, const std::vector<Contac
   out.axial_n = t.dot(out.contact_force_n);
   out.normal_n = n.dot(out.contact_force_n);
   out.net_force_n = (out.contact_force_n + mass * gravity).norm();
-  for (Load& l : loads) l.s = t.dot(l.point - origin);
 
   // The tip side of the section at s carries the loads beyond s.
   for (int k = 1; k < sections; ++k) {
