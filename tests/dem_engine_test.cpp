@@ -301,7 +301,7 @@ TEST(DemInertiaScaling, DividesEveryAccelerationByTheScale) {
   // Free flight of a disc and of a two-disc rigid body: exactly g / S.
   DemEngine e(model_with_damping(0.5), scaled_inertia(S, 0.1), kRadius);
   const int disc = e.add_disc({Vec2(0.0, 0.0), kRadius, false});
-  const int body = e.add_rigid_body({{{Vec2(0.1, 0.0), kRadius, false}, {Vec2(0.1 + 2.0 * kRadius, 0.0), kRadius, false}}});
+  const int body = e.add_rigid_body({{{Vec2(0.1, 0.0), kRadius, false}, {Vec2(0.1 + 2.0 * kRadius, 0.0), kRadius, false}}, std::nullopt});
   e.set_gravity(Vec2(0.0, -g));
   const int steps = 1000;
   for (int i = 0; i < steps; ++i) e.step();

@@ -183,8 +183,20 @@ TEST(ReinforcementScene, BadBlocksAreRefusedNamingThePath) {
                       "/reinforcement/nails/count"));
   EXPECT_TRUE(refused({{"nails", {{"embedment_m", 0.2}, {"length_m", 0.1}, {"thickness_m", 0.005}}}},
                       "/reinforcement/nails/embedment_m"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", 90.0}}}}, "/reinforcement/nails/friction_deg"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", "rough"}}}}, "/reinforcement/nails/friction_deg"));
   EXPECT_TRUE(refused({{"toe_block", {{"length_m", 0.2}}}}, "/reinforcement/toe_block/length_m"));  // over half the box
   EXPECT_TRUE(refused({{"anchors", nlohmann::json::object()}}, "/reinforcement"));
+}
+
+TEST(ReinforcementScene, ANailsFrictionIsReadAndAbsentMeansTheRods) {
+  test::TempDir dir("reinforce-friction");
+  nlohmann::json j = wedge();
+  j["reinforcement"] = {{"nails", nails(90.0)}};
+  EXPECT_FALSE(load_scene(test::write_scene(dir, j, "plain.json")).reinforcement.nails->friction_deg.has_value());
+  j["reinforcement"]["nails"]["friction_deg"] = 35.0;
+  const Scene rough = load_scene(test::write_scene(dir, j, "rough.json"));
+  EXPECT_EQ(rough.reinforcement.nails->friction_deg.value_or(0.0), 35.0);
 }
 
 TEST(ReinforcementScene, ANailThroughTheFloorIsAnInputError) {

@@ -1,9 +1,11 @@
 // Rigid bodies on both engines: a two-disc body on an incline cannot roll, so it stays put
-// while tan(theta) < mu and slides at g (sin - mu cos) once tan(theta) > mu.
+// while tan(theta) < mu and slides at g (sin - mu cos) once tan(theta) > mu; a body's own
+// friction sets that mu against discs and leaves walls' alone.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "core/tilt_protocol.h"
 #include "engine_test_support.h"
@@ -25,7 +27,7 @@ struct Slide {
 Slide slide(const std::string& engine_name, double theta_deg) {
   auto e = make(engine_name);
   e->add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), kMuWall});
-  const int first = e->add_rigid_body({{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}});
+  const int first = e->add_rigid_body({{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}, std::nullopt});
   e->set_gravity(Vec2(0.0, -9.81));
   const auto steps_for = [&](double t) { return static_cast<int>(std::lround(t / e->time_step())); };
   for (int i = 0, n = steps_for(0.1); i < n; ++i) e->step();  // seat it
@@ -60,13 +62,82 @@ TEST_P(RigidBodyOnIncline, SlidesExactlyWhenTanThetaPassesMu) {
 INSTANTIATE_TEST_SUITE_P(Engines, RigidBodyOnIncline, ::testing::Values("box2d", "dem"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
+// A body with a friction of its own (a rough sheet, RigidBodySpec::friction) on two fixed
+// discs straight under its two: the contact normals start vertical, so it holds while
+// tan(theta) < the contact's mu and slides off the bumps once tan(theta) passes it.
+struct OwnFrictionRun {
+  double displacement;  ///< of the body along the floor over 0.2 s, m
+  double contact_mu;    ///< |tangential| / normal of its disc contacts at the end
+};
+
+OwnFrictionRun on_fixed_discs(const std::string& engine_name, std::optional<double> own, double theta_deg,
+                              std::optional<double> preparation = std::nullopt) {
+  auto e = make(engine_name);
+  e->add_disc({Vec2(-kR, -kR), kR, true});
+  e->add_disc({Vec2(kR, -kR), kR, true});
+  RigidBodySpec body{{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}, own};
+  const int first = e->add_rigid_body(body);
+  e->set_preparation_friction(preparation);
+  e->set_gravity(Vec2(0.0, -9.81));
+  const auto steps_for = [&](double t) { return static_cast<int>(std::lround(t / e->time_step())); };
+  for (int i = 0, n = steps_for(0.1); i < n; ++i) e->step();  // seat it
+  DiscSnapshot s;
+  e->snapshot(s);
+  const double x0 = s.position[static_cast<std::size_t>(first)].x();
+  e->set_gravity(gravity_in_box_frame(9.81, theta_deg));
+  for (int i = 0, n = steps_for(0.2); i < n; ++i) e->step();
+  e->snapshot(s);
+  std::vector<Contact> cs;
+  e->contacts(cs);
+  double ft = 0.0, fn = 0.0;
+  for (const Contact& c : cs) {
+    ft += std::abs(c.tangential_force);
+    fn += c.normal_force;
+  }
+  return {std::abs(s.position[static_cast<std::size_t>(first)].x() - x0), fn > 0.0 ? ft / fn : 0.0};
+}
+
+TEST_P(RigidBodyOnIncline, ABodysOwnFrictionGovernsItsContactsWithDiscs) {
+  const double own = std::tan(deg_to_rad(30.0));  // the discs' own mu is tan 16 deg
+  // At 25 deg the rough body holds, mobilizing tan 25 deg; one rubbing with the discs' mu slides.
+  const OwnFrictionRun rough = on_fixed_discs(GetParam(), own, 25.0);
+  EXPECT_LT(rough.displacement, 1e-5) << "held by its own friction";
+  EXPECT_NEAR(rough.contact_mu, std::tan(deg_to_rad(25.0)), 0.01);
+  EXPECT_GT(on_fixed_discs(GetParam(), std::nullopt, 25.0).displacement, 1e-3) << "tan 25 > tan 16: slides";
+  // Past its own friction angle it slides too; and while a packing is prepared every
+  // contact slides alike (here frictionless), own friction or not.
+  EXPECT_GT(on_fixed_discs(GetParam(), own, 33.0).displacement, 1e-3);
+  EXPECT_GT(on_fixed_discs(GetParam(), own, 25.0, 0.0).displacement, 1e-3);
+}
+
+TEST_P(RigidBodyOnIncline, ABodysOwnFrictionLeavesItsWallContactsAlone) {
+  // The two-disc body on the floor segment (mu 0.3) slides at g (sin - 0.3 cos) whatever its own.
+  auto e = make(GetParam());
+  e->add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), kMuWall});
+  RigidBodySpec body{{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}, 0.9};
+  const int first = e->add_rigid_body(body);
+  e->set_gravity(Vec2(0.0, -9.81));
+  const auto steps_for = [&](double t) { return static_cast<int>(std::lround(t / e->time_step())); };
+  for (int i = 0, n = steps_for(0.1); i < n; ++i) e->step();
+  const double theta = rad_to_deg(std::atan(kMuWall)) + 1.0;
+  e->set_gravity(gravity_in_box_frame(9.81, theta));
+  for (int i = 0, n = steps_for(0.05); i < n; ++i) e->step();
+  DiscSnapshot s;
+  e->snapshot(s);
+  const double v0 = s.velocity[static_cast<std::size_t>(first)].x();
+  for (int i = 0, n = steps_for(0.2); i < n; ++i) e->step();
+  e->snapshot(s);
+  const double a = 9.81 * (std::sin(deg_to_rad(theta)) - kMuWall * std::cos(deg_to_rad(theta)));
+  EXPECT_NEAR(-(s.velocity[static_cast<std::size_t>(first)].x() - v0) / 0.2 / a, 1.0, 0.03);
+}
+
 // The shear box's two hooks: a dead load on a loading plate and a wall moving at a set speed.
 class BoundaryDriving : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BoundaryDriving, ABodyForceAddsToTheFloorForceAndAMovingFloorCarriesTheBody) {
   auto e = make(GetParam());
   const int floor = e->add_segment({Vec2(-2.0, 0.0), Vec2(2.0, 0.0), 0.8});
-  const int first = e->add_rigid_body({{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}});
+  const int first = e->add_rigid_body({{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}, std::nullopt});
   const double load = 0.5;  // N per rod, about 70 times the body's weight
   e->set_body_force(first, Vec2(0.0, -load));
   e->set_gravity(Vec2(0.0, -9.81));

@@ -3,6 +3,7 @@
 // failure detection, analysis, outputs) talks to engines only through it, in SI units in the
 // box frame: x along the floor from the toe, y up from the floor. An adapter converts to its
 // engine's own units at this boundary and nowhere else.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -29,7 +30,21 @@ struct DiscSpec {
 /// positions. Engine-neutral code still sees discs; the body's discs get consecutive ids.
 struct RigidBodySpec {
   std::vector<DiscSpec> discs;  ///< absolute positions at creation; `fixed` is ignored
+  /// mu of its discs' contacts with any other disc (a sheet rougher than the rods);
+  /// absent: the model's. Contacts with wall segments keep the wall's friction.
+  std::optional<double> friction;
 };
+
+/// No friction of its own: the disc rubs with the model's mu (RigidBodySpec::friction).
+inline constexpr double kNoOwnFriction = -1.0;
+
+/// mu of a contact between two discs, from each one's own friction (kNoOwnFriction if
+/// none) and the model's `between_discs`: a disc with its own friction imposes it; of two
+/// such discs the rougher wins. Both engines apply this one rule.
+inline double disc_pair_friction(double own_a, double own_b, double between_discs) {
+  const double own = std::max(own_a, own_b);
+  return own >= 0.0 ? own : between_discs;
+}
 
 /// A flat wall segment, fixed in the box frame, with its own friction coefficient.
 struct SegmentSpec {

@@ -140,8 +140,10 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
           ++nail.rods_removed;
         }
       }
-      // Discs one radius apart: a sheet with a bumpy surface (its roughness).
+      // Discs one radius apart: a sheet with a bumpy surface (its roughness), rubbing with
+      // the rods' mu unless the scene makes it rougher (or smoother).
       RigidBodySpec body;
+      if (n.friction_deg) body.friction = std::tan(deg_to_rad(*n.friction_deg));
       const auto intervals = static_cast<int>(std::ceil(n.length_m / r_nail));
       for (int m = 0; m <= intervals; ++m) {
         body.discs.push_back({out + (n.length_m * m / intervals) * dir, r_nail, false});

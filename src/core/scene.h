@@ -158,6 +158,9 @@ struct ReinforcementSpec {
     double embedment_m = 0.10;  ///< of the length, below the surface; the rest sticks out
     double angle_to_surface_deg = 90.0;
     double thickness_m = 0.0016;
+    /// Of the sheet's contacts with the rods, its roughness beyond the bumps; absent: the
+    /// rods' own mu.
+    std::optional<double> friction_deg;
     /// Absent: evenly spaced where every angle fits (reinforcement.h).
     std::vector<double> positions_along_m;
   };

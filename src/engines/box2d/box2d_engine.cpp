@@ -76,14 +76,14 @@ Box2DEngine::Box2DEngine(const ContactModel& model, const Box2DSettings& setting
   world_->SetAllowSleeping(false);
   world_->SetContinuousPhysics(false);
   world_->SetWarmStarting(true);
-  world_->SetContactListener(&ages_);
+  world_->SetContactListener(&listener_);
   b2BodyDef def;
   def.type = b2_staticBody;
   static_body_ = world_->CreateBody(&def);
 }
 
 Box2DEngine::~Box2DEngine() {
-  world_->SetContactListener(nullptr);  // ages_ goes before world_
+  world_->SetContactListener(nullptr);  // listener_ and ages_ go before world_
 }
 
 double Box2DEngine::fixture_density() const {
@@ -150,6 +150,9 @@ int Box2DEngine::add_rigid_body(const RigidBodySpec& spec) {
   b2BodyDef bd;
   bd.type = b2_dynamicBody;
   bd.position.Set(static_cast<float>(to_box2d_length(origin.x())), static_cast<float>(to_box2d_length(origin.y())));
+  if (spec.friction && !(*spec.friction >= 0.0)) {
+    throw std::invalid_argument("Box2DEngine::add_rigid_body: friction must be >= 0");
+  }
   b2Body* body = world_->CreateBody(&bd);
   const int first = static_cast<int>(discs_.size());
   for (const auto& d : spec.discs) {
@@ -163,8 +166,10 @@ int Box2DEngine::add_rigid_body(const RigidBodySpec& spec) {
     rec.local = local;
     rec.radius = d.radius;
     rec.mass = model_.density * kPi * d.radius * d.radius * model_.rod_length;
+    rec.own_friction = spec.friction.value_or(kNoOwnFriction);
     discs_.push_back(rec);
   }
+  if (spec.friction) any_own_friction_ = true;
   return first;
 }
 
@@ -352,8 +357,29 @@ void Box2DEngine::apply_adhesion() {
 
 void Box2DEngine::refresh_contact_friction() {
   // Existing contacts keep the friction mixed at their creation (box2d-notes pitfall 2).
-  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) c->ResetFriction();
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+    c->ResetFriction();
+    apply_own_friction(c);
+  }
 }
+
+void Box2DEngine::apply_own_friction(b2Contact* contact) const {
+  if (!any_own_friction_ || preparation_friction_) return;  // a packing's preparation: all alike
+  const BodyRef a = decode(contact->GetFixtureA()), b = decode(contact->GetFixtureB());
+  if (a.kind != BodyRef::Kind::Disc || b.kind != BodyRef::Kind::Disc) return;  // walls: mixed as before
+  const double own_a = discs_[static_cast<std::size_t>(a.index)].own_friction;
+  const double own_b = discs_[static_cast<std::size_t>(b.index)].own_friction;
+  if (own_a == kNoOwnFriction && own_b == kNoOwnFriction) return;
+  contact->SetFriction(static_cast<float>(disc_pair_friction(own_a, own_b, model_.friction)));
+}
+
+void Box2DEngine::Listener::BeginContact(b2Contact* contact) {
+  engine_.ages_.BeginContact(contact);
+  // Box2D's first solve of a contact comes after it begins touching, so this is in time.
+  engine_.apply_own_friction(contact);
+}
+
+void Box2DEngine::Listener::EndContact(b2Contact* contact) { engine_.ages_.EndContact(contact); }
 
 void Box2DEngine::set_gravity(const Vec2& g) {
   world_->SetGravity(b2Vec2(static_cast<float>(to_box2d_length(g.x())), static_cast<float>(to_box2d_length(g.y()))));

@@ -9,7 +9,8 @@
 //   time    s, unchanged
 //   force   F_b = F / L          (kg unit / s^2); impulses likewise
 // Friction: Box2D mixes fixture frictions as sqrt(f1 f2); fixtures carry values chosen so
-// every pair gets the scene's coefficient. Sleeping and continuous collision are off (both
+// every pair gets the scene's coefficient, and the contact listener sets the own friction
+// of a rigid body's discs (RigidBodySpec::friction) on their contacts, which no mixing can. Sleeping and continuous collision are off (both
 // break a tilt test: SetGravity wakes nobody; CCD double-counts PostSolve and is 10x slower).
 // Rolling resistance, when the material has it, is a friction joint per contact
 // (rolling_joints.h).
@@ -96,7 +97,19 @@ class Box2DEngine final : public Engine {
     b2Vec2 local = b2Vec2(0.0f, 0.0f);  ///< centre in the body's frame (rigid-body members)
     double radius = 0.0;
     double mass = 0.0;
+    double own_friction = kNoOwnFriction;  ///< its rigid body's own mu
     bool fixed = false;
+  };
+  /// The world's one contact listener: tells ages_ when touching begins and ends, and
+  /// gives a contact between discs the friction of disc_pair_friction (engine.h).
+  class Listener final : public b2ContactListener {
+   public:
+    explicit Listener(Box2DEngine& engine) : engine_(engine) {}
+    void BeginContact(b2Contact* contact) override;
+    void EndContact(b2Contact* contact) override;
+
+   private:
+    Box2DEngine& engine_;
   };
   struct SegmentRecord {
     b2Fixture* fixture = nullptr;
@@ -114,6 +127,9 @@ class Box2DEngine final : public Engine {
   float disc_fixture_friction() const;
   float segment_fixture_friction(double segment_friction) const;
   void refresh_contact_friction();
+  /// Sets a disc-disc contact's friction when one of its discs has its own (Box2D mixed
+  /// the fixtures' at the contact's creation); leaves every other contact as mixed.
+  void apply_own_friction(b2Contact* contact) const;
   /// Adds the capillary forces of this step: pairs from Box2D's contact list when bridges
   /// need touching discs (range 0), else from a cell search over the discs.
   void apply_adhesion();
@@ -132,7 +148,9 @@ class Box2DEngine final : public Engine {
   std::vector<int> cell_head_, cell_next_;  ///< adhesion cell search (range > 0 only)
   std::vector<Vec2> cell_centre_;           ///< its disc centres, kept to spare an allocation per step
   std::uint64_t steps_ = 0;
-  ContactAges ages_{steps_};  ///< Box2D's listener: when each touching contact began
+  ContactAges ages_{steps_};  ///< when each touching contact began
+  bool any_own_friction_ = false;
+  Listener listener_{*this};
 };
 
 }  // namespace tiltbox

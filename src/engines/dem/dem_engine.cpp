@@ -170,6 +170,7 @@ int DemEngine::add_disc(const DiscSpec& disc) {
   fresh_.push_back(1);
   any_fresh_ = true;
   body_of_.push_back(-1);
+  own_friction_.push_back(kNoOwnFriction);
   x_at_build_.push_back(disc.position);
   rebuild_pending_ = true;
   return static_cast<int>(x_.size() - 1);
@@ -202,6 +203,11 @@ int DemEngine::add_rigid_body(const RigidBodySpec& spec) {
   b.inv_inertia = 1.0 / (inertia * settings_.inertia_scale);
   const int body_id = static_cast<int>(bodies_.size());
   for (int k = 0; k < b.count; ++k) body_of_[static_cast<std::size_t>(b.first + k)] = body_id;
+  if (spec.friction) {
+    if (!(*spec.friction >= 0.0)) throw std::invalid_argument("DemEngine::add_rigid_body: friction must be >= 0");
+    for (int k = 0; k < b.count; ++k) own_friction_[static_cast<std::size_t>(b.first + k)] = *spec.friction;
+    any_own_friction_ = true;
+  }
   bodies_.push_back(std::move(b));
   return bodies_.back().first;
 }
@@ -473,6 +479,10 @@ void DemEngine::compute_disc_pairs() {
   if (preparation_friction_) law.mu_r = 0.0;
   const bool rolling = law.mu_r > 0.0;
   const bool bridges = adhesion_.enabled();
+  // Bodies with a friction of their own (rough sheets); not while a packing is prepared,
+  // when every contact slides alike. A scene without them never takes the branch.
+  const bool own_friction = any_own_friction_ && !preparation_friction_;
+  const double* const own = own_friction_.data();
   const AdhesionLaw* const adhesion = &adhesion_;
   const Vec2* const x = x_.data();
   const Vec2* const v = v_.data();
@@ -483,7 +493,7 @@ void DemEngine::compute_disc_pairs() {
   const std::uint64_t step = steps_;
   const auto count = static_cast<std::ptrdiff_t>(disc_pairs_.size());
 #pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1) \
-    firstprivate(dt, law, rolling, bridges, adhesion, x, v, r, w, inv_inertia, pairs, step)
+    firstprivate(dt, law, rolling, bridges, own_friction, own, adhesion, x, v, r, w, inv_inertia, pairs, step)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     Pair& p = pairs[k];
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
@@ -516,10 +526,12 @@ void DemEngine::compute_disc_pairs() {
       start_of_contact(r[i] + r[j] - dist, du_n, du_s);
       p.born_step = step;
     }
-    p.force = dem::apply_contact_law(law, p.spring, du_n, du_s, dt);
+    dem::ContactLaw pair_law = law;
+    if (own_friction) pair_law.mu = disc_pair_friction(own[i], own[j], law.mu);
+    p.force = dem::apply_contact_law(pair_law, p.spring, du_n, du_s, dt);
     if (rolling && p.spring.en > 0.0) {
       const double r_eff = r[i] * r[j] / (r[i] + r[j]);
-      dem::apply_rolling_law(law, p.spring, p.force, (w[i] - w[j]) * dt, r_eff,
+      dem::apply_rolling_law(pair_law, p.spring, p.force, (w[i] - w[j]) * dt, r_eff,
                              inv_rolling_inertia(inv_inertia[i], inv_inertia[j]), dt);
     }
     p.normal = e;

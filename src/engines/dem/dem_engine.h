@@ -170,6 +170,8 @@ class DemEngine final : public Engine {
   std::vector<Segment> segments_;
   std::vector<Body> bodies_;
   std::vector<int> body_of_;  ///< per disc: its rigid body, or -1
+  std::vector<double> own_friction_;  ///< per disc: its body's own mu, or kNoOwnFriction
+  bool any_own_friction_ = false;
 
   // Verlet lists, sorted by (i, j): the merge that carries history relies on it, and so
   // does the fixed order of the force sums. Thread t sums the pairs [run_begin_[t],
