@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 
+#include "core/binary_io.h"
 #include "core/tilt_protocol.h"
 #include "engine_test_support.h"
 
@@ -108,6 +109,37 @@ TEST_P(RigidBodyOnIncline, ABodysOwnFrictionGovernsItsContactsWithDiscs) {
   // contact slides alike (here frictionless), own friction or not.
   EXPECT_GT(on_fixed_discs(GetParam(), own, 33.0).displacement, 1e-3);
   EXPECT_GT(on_fixed_discs(GetParam(), own, 25.0, 0.0).displacement, 1e-3);
+}
+
+TEST_P(RigidBodyOnIncline, ABodysOwnFrictionComesBackWithARestoredState) {
+  // Held at 25 deg by its own friction alone, saved, restored onto an engine built by the
+  // same calls: it is still held (the rebuilt world's contacts take the body's friction).
+  const double own = std::tan(deg_to_rad(30.0));
+  const auto build = [&] {
+    auto e = make(GetParam());
+    e->add_disc({Vec2(-kR, -kR), kR, true});
+    e->add_disc({Vec2(kR, -kR), kR, true});
+    e->add_rigid_body({{{Vec2(-kR, kR), kR, false}, {Vec2(kR, kR), kR, false}}, own});
+    return e;
+  };
+  auto first = build();
+  const auto steps_for = [&](double t) { return static_cast<int>(std::lround(t / first->time_step())); };
+  first->set_gravity(Vec2(0.0, -9.81));
+  for (int i = 0, n = steps_for(0.1); i < n; ++i) first->step();
+  first->set_gravity(gravity_in_box_frame(9.81, 25.0));
+  for (int i = 0, n = steps_for(0.05); i < n; ++i) first->step();
+  BinaryWriter saved;
+  first->save_state(saved);
+  auto resumed = build();
+  resumed->set_gravity(gravity_in_box_frame(9.81, 25.0));
+  BinaryReader reader(saved.bytes(), "state");
+  resumed->load_state(reader);
+  DiscSnapshot s;
+  resumed->snapshot(s);
+  const double x0 = s.position[2].x();
+  for (int i = 0, n = steps_for(0.2); i < n; ++i) resumed->step();
+  resumed->snapshot(s);
+  EXPECT_LT(std::abs(s.position[2].x() - x0), 1e-5) << "held by its own friction after the restore";
 }
 
 TEST_P(RigidBodyOnIncline, ABodysOwnFrictionLeavesItsWallContactsAlone) {
