@@ -137,6 +137,26 @@ TEST_P(Reinforcement, NailsAreRigidRowsAtTheAngleAskedWithNoRodOverlappingThem) 
   }
 }
 
+TEST_P(Reinforcement, AVoidOnlyControlRemovesTheSameRodsAndPutsNoSheetIn) {
+  Built sheets({{"nails", nails(57.5)}}, GetParam());
+  nlohmann::json control = nails(57.5);
+  control["void_only"] = true;
+  Built voids({{"nails", control}}, GetParam());
+  ASSERT_EQ(voids.report.nails.size(), 2u);
+  EXPECT_TRUE(voids.report.rigid_discs.empty());
+  EXPECT_EQ(voids.engine->disc_count(), sheets.engine->disc_count() - sheets.report.rigid_discs.size());
+  DiscSnapshot with_sheets, with_voids;
+  sheets.engine->snapshot(with_sheets);
+  voids.engine->snapshot(with_voids);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_GT(voids.report.nails[k].rods_removed, 0u);
+    EXPECT_EQ(voids.report.nails[k].rods_removed, sheets.report.nails[k].rods_removed);
+    EXPECT_EQ(voids.report.nails[k].discs, 0u);
+    EXPECT_EQ(voids.report.nails[k].first_disc, -1);
+  }
+  for (std::size_t i = 0; i < with_voids.size(); ++i) EXPECT_EQ(with_voids.active[i], with_sheets.active[i]) << i;
+}
+
 INSTANTIATE_TEST_SUITE_P(BothEngines, Reinforcement, ::testing::Values("box2d", "dem"));
 
 TEST(NailPositions, TheDefaultsFitEveryAngleFrom0To180Degrees) {
@@ -184,6 +204,7 @@ TEST(ReinforcementScene, BadBlocksAreRefusedNamingThePath) {
   EXPECT_TRUE(refused({{"nails", {{"embedment_m", 0.2}, {"length_m", 0.1}, {"thickness_m", 0.005}}}},
                       "/reinforcement/nails/embedment_m"));
   EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", 90.0}}}}, "/reinforcement/nails/friction_deg"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"void_only", 1}}}}, "/reinforcement/nails/void_only"));
   EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", "rough"}}}}, "/reinforcement/nails/friction_deg"));
   EXPECT_TRUE(refused({{"toe_block", {{"length_m", 0.2}}}}, "/reinforcement/toe_block/length_m"));  // over half the box
   EXPECT_TRUE(refused({{"anchors", nlohmann::json::object()}}, "/reinforcement"));

@@ -28,6 +28,7 @@ std::vector<InclusionRef> inclusions_of(const ReinforcementReport& report, const
   std::vector<InclusionRef> out;
   for (std::size_t k = 0; k < report.nails.size(); ++k) {
     const ReinforcementReport::Nail& n = report.nails[k];
+    if (n.first_disc < 0 || n.discs == 0) continue;  // a void_only control puts no sheet in
     out.push_back({"nail", static_cast<int>(k), n.first_disc, n.discs, (n.tip - n.head).normalized()});
   }
   const double a = deg_to_rad(start_surface.inclination_deg);

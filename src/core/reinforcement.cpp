@@ -140,6 +140,10 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
           ++nail.rods_removed;
         }
       }
+      if (n.void_only) {  // the control: the void without the sheet (no discs, first_disc -1)
+        report.nails.push_back(nail);
+        continue;
+      }
       // Discs one radius apart: a sheet with a bumpy surface (its roughness), rubbing with
       // the rods' mu unless the scene makes it rougher (or smoother).
       RigidBodySpec body;

@@ -27,6 +27,7 @@ struct ReinforcementReport {
     std::size_t discs = 0;
     std::size_t rods_removed = 0;
     int first_disc = -1;  ///< the sheet's discs are first_disc .. first_disc + discs - 1, outer end first
+                          ///< (-1 and no discs for a void_only control)
   };
   std::vector<Strip> strips;
   std::vector<Nail> nails;

@@ -181,6 +181,7 @@ ReinforcementSpec read_reinforcement(JsonReader r, const Scene& s) {
       // The dem engine's time step is chosen for the smallest rod; no disc may be lighter.
       n->at("thickness_m").fail("must be at least the smallest rod diameter (" + std::to_string(s.smallest_diameter()) + " m)");
     }
+    nails.void_only = n->boolean_or("void_only", false);
     if (n->has("friction_deg")) nails.friction_deg = n->number("friction_deg", Range::closed(0.0, 89.0));
     if (auto pos = n->find("positions_along_m")) {
       for (JsonReader x : pos->as_array(1, 100)) nails.positions_along_m.push_back(x.as_number(Range::closed(0.0, surface_length)));

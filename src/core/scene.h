@@ -161,6 +161,9 @@ struct ReinforcementSpec {
     /// Of the sheet's contacts with the rods, its roughness beyond the bumps; absent: the
     /// rods' own mu.
     std::optional<double> friction_deg;
+    /// A control: the rods the sheets displace are removed and no sheet goes in, so a run
+    /// measures what the insertion's void does alone.
+    bool void_only = false;
     /// Absent: evenly spaced where every angle fits (reinforcement.h).
     std::vector<double> positions_along_m;
   };
