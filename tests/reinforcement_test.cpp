@@ -137,6 +137,43 @@ TEST_P(Reinforcement, NailsAreRigidRowsAtTheAngleAskedWithNoRodOverlappingThem) 
   }
 }
 
+TEST_P(Reinforcement, PushedNailsEndFlushAtTheAngleAskedWithTheRodsPushedAside) {
+  nlohmann::json pushed = nails(57.5);
+  pushed["insertion"] = "push";
+  Built b({{"nails", pushed}}, GetParam());
+  Built placed({{"nails", nails(57.5)}}, GetParam());
+  EXPECT_GT(b.report.nail_insertion_s, 0.0);
+  DiscSnapshot s;
+  b.engine->snapshot(s);
+  std::vector<std::uint8_t> sheet(s.size(), 0);
+  for (int id : b.report.rigid_discs) sheet[static_cast<std::size_t>(id)] = 1;
+  std::size_t rods = 0;
+  double worst_overlap = 0.0;  // of a rod on a sheet disc, in units of the rod's radius
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!s.active[i] || s.fixed[i] || sheet[i]) continue;
+    ++rods;
+    for (int id : b.report.rigid_discs) {
+      const auto j = static_cast<std::size_t>(id);
+      worst_overlap = std::max(worst_overlap, (s.radius[i] + s.radius[j] - (s.position[i] - s.position[j]).norm()) / s.radius[i]);
+    }
+  }
+  std::size_t removed = 0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& n = b.report.nails[k];
+    const Vec2 dir = (n.tip - n.head).normalized();
+    // Driven a whole number of steps: the outer end and the tip stop where a placed sheet is,
+    // to 1e-6 m on the dem engine; Box2D adds v dt in single precision each step (measured:
+    // 19 um over the 3 cm travel, 0.8 % of the sheet's radius).
+    const double tol = GetParam() == std::string("box2d") ? 3e-5 : 1e-6;
+    EXPECT_NEAR((s.position[static_cast<std::size_t>(n.first_disc)] - (n.head - 0.005 * dir)).norm(), 0.0, tol);
+    EXPECT_NEAR((s.position[static_cast<std::size_t>(n.first_disc) + n.discs - 1] - n.tip).norm(), 0.0, tol);
+    EXPECT_LT(n.rods_removed, placed.report.nails[k].rods_removed) << "only rods above the surface go";
+    removed += n.rods_removed;
+  }
+  EXPECT_EQ(rods + removed, b.packing.size()) << "every other rod is still in the box";
+  EXPECT_LT(worst_overlap, 0.1) << "pushed aside, not run through";
+}
+
 TEST_P(Reinforcement, AVoidOnlyControlRemovesTheSameRodsAndPutsNoSheetIn) {
   Built sheets({{"nails", nails(57.5)}}, GetParam());
   nlohmann::json control = nails(57.5);
@@ -205,6 +242,13 @@ TEST(ReinforcementScene, BadBlocksAreRefusedNamingThePath) {
                       "/reinforcement/nails/embedment_m"));
   EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", 90.0}}}}, "/reinforcement/nails/friction_deg"));
   EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"void_only", 1}}}}, "/reinforcement/nails/void_only"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"insertion", "hammer"}}}}, "/reinforcement/nails/insertion"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"insertion_speed_m_s", 0.01}}}},
+                      "/reinforcement/nails/insertion_speed_m_s"));  // a placed sheet has no speed
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"insertion", "push"}, {"insertion_speed_m_s", 0.0}}}},
+                      "/reinforcement/nails/insertion_speed_m_s"));
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"insertion", "push"}, {"void_only", true}}}},
+                      "/reinforcement/nails/void_only"));
   EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.005}, {"friction_deg", "rough"}}}}, "/reinforcement/nails/friction_deg"));
   EXPECT_TRUE(refused({{"toe_block", {{"length_m", 0.2}}}}, "/reinforcement/toe_block/length_m"));  // over half the box
   EXPECT_TRUE(refused({{"anchors", nlohmann::json::object()}}, "/reinforcement"));

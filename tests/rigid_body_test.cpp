@@ -142,6 +142,45 @@ TEST_P(RigidBodyOnIncline, ABodysOwnFrictionComesBackWithARestoredState) {
   EXPECT_LT(std::abs(s.position[2].x() - x0), 1e-5) << "held by its own friction after the restore";
 }
 
+TEST_P(RigidBodyOnIncline, ADrivenBodyMovesAtItsVelocityPushingWhatItMeetsAndFallsOnceFreed) {
+  // A two-disc body driven sideways at 0.05 m/s keeps its height and speed exactly under
+  // gravity (nothing pushes it back); without gravity it pushes a free disc in its way
+  // ahead; freed under gravity, it falls at g from rest.
+  auto e = make(GetParam());
+  const double h = 0.02;
+  const int first = e->add_rigid_body({{{Vec2(-kR, h), kR, false}, {Vec2(kR, h), kR, false}}, std::nullopt});
+  const auto steps_for = [&](double t) { return static_cast<int>(std::lround(t / e->time_step())); };
+  const Vec2 v(0.05, 0.0);
+  e->set_gravity(Vec2(0.0, -9.81));
+  e->set_body_velocity(first, v);
+  const int n = steps_for(0.1);
+  for (int i = 0; i < n; ++i) e->step();
+  DiscSnapshot s;
+  e->snapshot(s);
+  const auto at = static_cast<std::size_t>(first);
+  const double t = n * e->time_step();
+  EXPECT_NEAR(s.position[at].x(), -kR + v.x() * t, 1e-6);
+  EXPECT_NEAR(s.position[at].y(), h, 1e-6) << "gravity does not move a driven body";
+  EXPECT_NEAR(s.velocity[at].x(), v.x(), 1e-6);
+
+  e->set_gravity(Vec2::Zero());
+  const double front = s.position[at + 1].x() + kR;
+  const int disc = e->add_disc({Vec2(front + kR + 0.001, h), kR, false});  // 1 mm ahead of it
+  for (int i = 0; i < n; ++i) e->step();
+  e->snapshot(s);
+  EXPECT_GT(s.position[static_cast<std::size_t>(disc)].x(), front + kR + 0.001 + 0.5 * v.x() * t) << "pushed ahead";
+  EXPECT_THROW(e->set_body_velocity(disc, v), std::invalid_argument) << "a free disc is no rigid body";
+
+  e->set_body_velocity(first, std::nullopt);
+  e->set_gravity(Vec2(0.0, -9.81));
+  const double y0 = s.position[at].y();
+  const int fall = steps_for(0.05);
+  for (int i = 0; i < fall; ++i) e->step();
+  e->snapshot(s);
+  const double tf = fall * e->time_step();
+  EXPECT_NEAR((y0 - s.position[at].y()) / (0.5 * 9.81 * tf * tf), 1.0, 0.02) << "falls at g from rest once freed";
+}
+
 TEST_P(RigidBodyOnIncline, ABodysOwnFrictionLeavesItsWallContactsAlone) {
   // The two-disc body on the floor segment (mu 0.3) slides at g (sin - 0.3 cos) whatever its own.
   auto e = make(GetParam());

@@ -139,6 +139,11 @@ class Engine {
   /// at its centre of mass every step until changed (a dead load on a loading plate).
   /// Throws std::invalid_argument if the disc is not part of a rigid body.
   virtual void set_body_force(int id, const Vec2& force) = 0;
+  /// Drives the rigid body that holds disc `id` at `velocity` (m/s, box frame), without
+  /// turning, from the next step on: it pushes what it meets and nothing pushes it back (a
+  /// sheet pressed into the slope). std::nullopt frees it again, a dynamic body at rest.
+  /// Throws std::invalid_argument if the disc is not part of a rigid body.
+  virtual void set_body_velocity(int id, std::optional<Vec2> velocity) = 0;
   /// Capillary adhesion between discs from the next step on (AdhesionLaw::Model::None:
   /// off, and then it costs nothing).
   virtual void set_adhesion(const AdhesionLaw& law) = 0;

@@ -33,6 +33,7 @@ class WallRecorder final : public Engine {
   void set_gravity(const Vec2&) override {}
   void set_segment_velocity(int, const Vec2&) override {}
   void set_body_force(int, const Vec2&) override {}
+  void set_body_velocity(int, std::optional<Vec2>) override {}
   void set_adhesion(const AdhesionLaw&) override {}
   void step() override {}
   std::uint64_t steps_taken() const override { return 0; }

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "core/errors.h"
+#include "core/tilt_protocol.h"
 
 namespace tiltbox {
 namespace {
@@ -53,6 +55,7 @@ nlohmann::json ReinforcementReport::to_json() const {
                       {"rods_removed", n.rods_removed}});
     }
     j["nails"] = list;
+    if (nail_insertion_s > 0.0) j["nail_insertion_s"] = nail_insertion_s;
   }
   return j;
 }
@@ -105,9 +108,12 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
     report.toe_block_height_m = H;
   }
 
-  // Nails: the rods they displace go, each nail is a free rigid row of discs.
+  // Nails: free rigid rows of discs. Removed: each is placed where it ends and the rods it
+  // overlaps go. Pushed: each starts lifted out of the slope along its own axis (the rods
+  // it would overlap there, poking above the fitted surface, go) and is driven in below.
   if (spec.nails) {
     const ReinforcementSpec::Nails& n = *spec.nails;
+    const bool push = n.insertion == ReinforcementSpec::Nails::Insertion::Push;
     std::vector<double> positions = n.positions_along_m;
     if (positions.empty()) {
       positions = default_nail_positions(n, surface, surface_length, margin);
@@ -118,13 +124,17 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
     const double theta = deg_to_rad(n.angle_to_surface_deg);
     const Vec2 dir = std::cos(theta) * f.tangent + std::sin(theta) * f.inward;
     const double r_nail = 0.5 * n.thickness_m;
+    // A pushed sheet's tip starts one large rod clear of the fitted surface.
+    const double travel = push ? n.embedment_m + scene.largest_diameter() : 0.0;
+    std::vector<int> first_discs;
     for (std::size_t k = 0; k < positions.size(); ++k) {
       ReinforcementReport::Nail nail;
       nail.head_along_m = positions[k];
       nail.head = f.at(positions[k]);
       const Vec2 out = nail.head - (n.length_m - n.embedment_m) * dir;
       nail.tip = nail.head + n.embedment_m * dir;
-      for (const Vec2& end : {out, nail.tip}) {
+      const Vec2 start_out = out - travel * dir, start_tip = nail.tip - travel * dir;
+      for (const Vec2& end : {out, nail.tip, start_out}) {
         if (end.y() < r_nail || end.x() < r_nail || end.x() > scene.box.length - r_nail) {
           throw InputError(scene.file, "/reinforcement/nails",
                            "nail " + std::to_string(k) + " at " + std::to_string(positions[k]) + " m along the surface, " +
@@ -134,7 +144,7 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       }
       for (std::size_t i = 0; i < s.size(); ++i) {
         if (!is_free_rod(s, i)) continue;
-        if ((s.position[i] - closest_point_on_segment(s.position[i], out, nail.tip)).norm() < s.radius[i] + r_nail) {
+        if ((s.position[i] - closest_point_on_segment(s.position[i], start_out, start_tip)).norm() < s.radius[i] + r_nail) {
           engine.remove_disc(static_cast<int>(i));
           s.active[i] = 0;
           ++nail.rods_removed;
@@ -150,13 +160,26 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       if (n.friction_deg) body.friction = std::tan(deg_to_rad(*n.friction_deg));
       const auto intervals = static_cast<int>(std::ceil(n.length_m / r_nail));
       for (int m = 0; m <= intervals; ++m) {
-        body.discs.push_back({out + (n.length_m * m / intervals) * dir, r_nail, false});
+        body.discs.push_back({start_out + (n.length_m * m / intervals) * dir, r_nail, false});
       }
       const int first = engine.add_rigid_body(body);
       for (int m = 0; m <= intervals; ++m) report.rigid_discs.push_back(first + m);
       nail.discs = body.discs.size();
       nail.first_disc = first;
+      first_discs.push_back(first);
       report.nails.push_back(nail);
+    }
+    if (push && !first_discs.empty()) {
+      // All sheets at once, under the weight at the initial box angle, at a speed that
+      // makes the travel a whole number of steps, so each stops flush; then they are free.
+      const double dt = engine.time_step();
+      const auto steps = static_cast<std::uint64_t>(std::ceil(travel / (n.insertion_speed_m_s * dt)));
+      const Vec2 velocity = (travel / (static_cast<double>(steps) * dt)) * dir;
+      engine.set_gravity(gravity_in_box_frame(scene.gravity, scene.tilt.initial_box_angle_deg));
+      for (int first : first_discs) engine.set_body_velocity(first, velocity);
+      for (std::uint64_t i = 0; i < steps; ++i) engine.step();
+      for (int first : first_discs) engine.set_body_velocity(first, std::nullopt);
+      report.nail_insertion_s = static_cast<double>(steps) * dt;
     }
   }
 

@@ -31,6 +31,7 @@ struct ReinforcementReport {
   };
   std::vector<Strip> strips;
   std::vector<Nail> nails;
+  double nail_insertion_s = 0.0;  ///< simulated time the sheets were pushed in (0: placed)
   bool toe_block = false;
   double toe_block_length_m = 0.0, toe_block_height_m = 0.0;
   std::size_t toe_block_rods_removed = 0;

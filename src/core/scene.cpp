@@ -182,6 +182,23 @@ ReinforcementSpec read_reinforcement(JsonReader r, const Scene& s) {
       n->at("thickness_m").fail("must be at least the smallest rod diameter (" + std::to_string(s.smallest_diameter()) + " m)");
     }
     nails.void_only = n->boolean_or("void_only", false);
+    if (auto ins = n->find("insertion")) {
+      const std::string how = ins->as_string();
+      if (how == "push") {
+        nails.insertion = ReinforcementSpec::Nails::Insertion::Push;
+      } else if (how != "remove") {
+        ins->fail("must be \"remove\" or \"push\", not \"" + how + "\"");
+      }
+    }
+    if (n->has("insertion_speed_m_s")) {
+      if (nails.insertion != ReinforcementSpec::Nails::Insertion::Push) {
+        n->at("insertion_speed_m_s").fail("applies to \"insertion\": \"push\" only");
+      }
+      nails.insertion_speed_m_s = n->number("insertion_speed_m_s", Range::open_closed(0.0, 1.0));
+    }
+    if (nails.void_only && nails.insertion == ReinforcementSpec::Nails::Insertion::Push) {
+      n->at("void_only").fail("is a control of \"insertion\": \"remove\" (a pushed sheet leaves no void)");
+    }
     if (n->has("friction_deg")) nails.friction_deg = n->number("friction_deg", Range::closed(0.0, 89.0));
     if (auto pos = n->find("positions_along_m")) {
       for (JsonReader x : pos->as_array(1, 100)) nails.positions_along_m.push_back(x.as_number(Range::closed(0.0, surface_length)));

@@ -164,6 +164,13 @@ struct ReinforcementSpec {
     /// A control: the rods the sheets displace are removed and no sheet goes in, so a run
     /// measures what the insertion's void does alone.
     bool void_only = false;
+    /// How a sheet goes in. Remove: it is placed and the rods it overlaps are removed (a
+    /// void the settling closes). Push: it starts just out of the slope along its own axis
+    /// and is driven in at `insertion_speed_m_s` until its head is flush, pushing the rods
+    /// aside as the lab's sheets did.
+    enum class Insertion { Remove, Push };
+    Insertion insertion = Insertion::Remove;
+    double insertion_speed_m_s = 0.02;
     /// Absent: evenly spaced where every angle fits (reinforcement.h).
     std::vector<double> positions_along_m;
   };

@@ -283,6 +283,19 @@ void Box2DEngine::set_body_force(int id, const Vec2& force) {
   body_forces_.push_back({rec.body, f});
 }
 
+void Box2DEngine::set_body_velocity(int id, std::optional<Vec2> velocity) {
+  const DiscRecord& rec = discs_.at(static_cast<std::size_t>(id));
+  if (rec.fixed || !rec.body || rec.body->GetFixtureList()->GetNext() == nullptr) {
+    throw std::invalid_argument("Box2DEngine::set_body_velocity: disc " + std::to_string(id) + " is not in a rigid body");
+  }
+  // SetType rebuilds the body's contacts (the listener gives them their friction again) and,
+  // back to dynamic, its mass from the fixtures' density.
+  rec.body->SetType(velocity ? b2_kinematicBody : b2_dynamicBody);
+  const Vec2 v = velocity.value_or(Vec2::Zero());
+  rec.body->SetLinearVelocity(b2Vec2(static_cast<float>(to_box2d_length(v.x())), static_cast<float>(to_box2d_length(v.y()))));
+  rec.body->SetAngularVelocity(0.0f);
+}
+
 void Box2DEngine::apply_pair_adhesion(const DiscRecord& a, const DiscRecord& b) {
   if (a.fixed && b.fixed) return;
   const Vec2 ca = centre_of(a), cb = centre_of(b);

@@ -70,6 +70,7 @@ class Box2DEngine final : public Engine {
   void set_gravity(const Vec2& g) override;
   void set_segment_velocity(int id, const Vec2& velocity) override;
   void set_body_force(int id, const Vec2& force) override;
+  void set_body_velocity(int id, std::optional<Vec2> velocity) override;
   void set_adhesion(const AdhesionLaw& law) override { adhesion_ = law; }
 
   void step() override;

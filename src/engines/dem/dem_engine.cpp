@@ -261,6 +261,20 @@ void DemEngine::set_body_force(int id, const Vec2& force) {
   bodies_[static_cast<std::size_t>(body)].external_force = force;
 }
 
+void DemEngine::set_body_velocity(int id, std::optional<Vec2> velocity) {
+  const int body = body_of_.at(static_cast<std::size_t>(id));
+  if (body < 0) throw std::invalid_argument("DemEngine::set_body_velocity: disc " + std::to_string(id) + " is not in a rigid body");
+  Body& b = bodies_[static_cast<std::size_t>(body)];
+  b.driven = velocity;
+  b.v = velocity.value_or(Vec2::Zero());  // freed: at rest
+  b.omega = 0.0;
+  for (int k = 0; k < b.count; ++k) {
+    const auto i = static_cast<std::size_t>(b.first + k);
+    v_[i] = b.v;
+    phi_dot_[i] = 0.0;
+  }
+}
+
 void DemEngine::move_segments() {
   double farthest = 0.0;
   for (Segment& s : segments_) {
@@ -664,8 +678,13 @@ void DemEngine::integrate_bodies() {
       torque += torque_[i] + cross(x_[i] - b.x, force_[i]);
     }
     if (!any) continue;
-    b.v += ((f + b.external_force) * b.inv_mass + gravity_accel_) * dt;
-    b.omega += torque * b.inv_inertia * dt;
+    if (b.driven) {  // kinematic: the contact forces act on what it pushes, not on it
+      b.v = *b.driven;
+      b.omega = 0.0;
+    } else {
+      b.v += ((f + b.external_force) * b.inv_mass + gravity_accel_) * dt;
+      b.omega += torque * b.inv_inertia * dt;
+    }
     b.x += b.v * dt;
     b.angle += b.omega * dt;
     const double c = std::cos(b.angle), s = std::sin(b.angle);

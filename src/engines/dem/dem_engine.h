@@ -81,6 +81,7 @@ class DemEngine final : public Engine {
   void set_gravity(const Vec2& g) override { gravity_accel_ = g / settings_.inertia_scale; }
   void set_segment_velocity(int id, const Vec2& velocity) override;
   void set_body_force(int id, const Vec2& force) override;
+  void set_body_velocity(int id, std::optional<Vec2> velocity) override;
   void set_adhesion(const AdhesionLaw& law) override;
 
   void step() override;
@@ -116,6 +117,7 @@ class DemEngine final : public Engine {
     double angle = 0.0, omega = 0.0;
     double inv_mass = 0.0, inv_inertia = 0.0;
     Vec2 external_force = Vec2::Zero();
+    std::optional<Vec2> driven;  ///< set: moves at this velocity whatever the forces (kinematic)
     std::vector<Vec2> offset;   ///< disc centres relative to x at angle 0
   };
   struct Segment {
