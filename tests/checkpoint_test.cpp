@@ -282,6 +282,53 @@ TEST(DemCheckpoints, DoNotChangeTheRunAtAll) {
   expect_same_run(plain, checkpointed, end_plain, end_checkpointed);
 }
 
+// Pushed nails are driven in through the first steps of the settling; a checkpoint taken
+// during the drive (the first, here) is resumed driving them on, one taken later with them
+// free. On both engines a resumed run is bitwise the whole one; on the dem engine, whose
+// rebuilds change nothing, the checkpointed run is also bitwise the plain one.
+nlohmann::json pushed_nail_scene() {
+  nlohmann::json j = checkpoint_scene();
+  j["reinforcement"] = {{"nails",
+                         {{"count", 1}, {"length_m", 0.03}, {"embedment_m", 0.025}, {"thickness_m", 0.005},
+                          {"angle_to_surface_deg", 57.5}, {"insertion", "push"}, {"insertion_speed_m_s", 0.1}}}};
+  return j;
+}
+
+TEST_P(Checkpoints, PushedNailsResumeBitwiseFromADrivingOrALaterCheckpoint) {
+  Fixture f(pushed_nail_scene());
+  const std::string engine = GetParam();
+  const EngineMaker make = [&] { return make_engine(engine, f.scene); };
+  CheckpointPlan plan;
+  plan.every_deg = 1.0;
+  plan.file = f.dir.file("checkpoint.bin");
+  plan.identity = "pushed";
+  std::string driving, tilting;  // the first checkpoint and the last
+  TiltHooks hooks;
+  hooks.status = [&](const std::string& s) {
+    if (s == "checkpoint 1 written") driving = read_bytes(plan.file);
+    if (s.starts_with("checkpoint ") && s.ends_with(" written")) tilting = read_bytes(plan.file);
+  };
+  DiscSnapshot end_whole;
+  const TiltResult whole = run_tilt_test(f.scene, make, f.packing, hooks, plan, &end_whole);
+  ASSERT_FALSE(driving.empty());
+  const auto drive_steps = whole.reinforcement["nail_drive"]["steps"].get<std::uint64_t>();
+  ASSERT_LT(decode_checkpoint(driving, "first").state.settle_done, drive_steps) << "checkpoint 1 falls in the drive";
+  ASSERT_FALSE(decode_checkpoint(tilting, "last").state.settling) << "the last checkpoint falls in the tilt";
+  for (const std::string& bytes : {driving, tilting}) {
+    CheckpointPlan resume = plan;
+    resume.resume = CheckpointPlan::Source{bytes, "a checkpoint"};
+    DiscSnapshot end_resumed;
+    const TiltResult resumed = run_tilt_test(f.scene, make, f.packing, {}, resume, &end_resumed);
+    expect_same_run(whole, resumed, end_whole, end_resumed);
+  }
+  if (engine == "dem") {
+    auto plain_engine = make();
+    DiscSnapshot end_plain;
+    const TiltResult plain = run_tilt_test(f.scene, *plain_engine, f.packing, {}, &end_plain);
+    expect_same_run(plain, whole, end_plain, end_whole);
+  }
+}
+
 // --- the command line: SIGKILL and --resume
 
 int run_cli(const std::string& args) {

@@ -142,7 +142,13 @@ TEST_P(Reinforcement, PushedNailsEndFlushAtTheAngleAskedWithTheRodsPushedAside) 
   pushed["insertion"] = "push";
   Built b({{"nails", pushed}}, GetParam());
   Built placed({{"nails", nails(57.5)}}, GetParam());
-  EXPECT_GT(b.report.nail_insertion_s, 0.0);
+  // The drive the tilt run makes through the first steps of its settling (tilt_test.cpp).
+  const ReinforcementReport::Drive& drive = b.report.drive;
+  ASSERT_EQ(drive.bodies.size(), 2u);
+  ASSERT_GT(drive.steps, 0u);
+  for (int id : drive.bodies) b.engine->set_body_velocity(id, drive.velocity);
+  for (std::uint64_t k = 0; k < drive.steps; ++k) b.engine->step();
+  for (int id : drive.bodies) b.engine->set_body_velocity(id, std::nullopt);
   DiscSnapshot s;
   b.engine->snapshot(s);
   std::vector<std::uint8_t> sheet(s.size(), 0);

@@ -5,7 +5,6 @@
 #include <cstdint>
 
 #include "core/errors.h"
-#include "core/tilt_protocol.h"
 
 namespace tiltbox {
 namespace {
@@ -55,7 +54,9 @@ nlohmann::json ReinforcementReport::to_json() const {
                       {"rods_removed", n.rods_removed}});
     }
     j["nails"] = list;
-    if (nail_insertion_s > 0.0) j["nail_insertion_s"] = nail_insertion_s;
+    if (drive.steps > 0) {
+      j["nail_drive"] = {{"steps", drive.steps}, {"velocity_m_s", {drive.velocity.x(), drive.velocity.y()}}};
+    }
   }
   return j;
 }
@@ -110,7 +111,8 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
 
   // Nails: free rigid rows of discs. Removed: each is placed where it ends and the rods it
   // overlaps go. Pushed: each starts lifted out of the slope along its own axis (the rods
-  // it would overlap there, poking above the fitted surface, go) and is driven in below.
+  // it would overlap there, poking above the fitted surface, go); the tilt run drives it
+  // in (ReinforcementReport::Drive).
   if (spec.nails) {
     const ReinforcementSpec::Nails& n = *spec.nails;
     const bool push = n.insertion == ReinforcementSpec::Nails::Insertion::Push;
@@ -126,7 +128,6 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
     const double r_nail = 0.5 * n.thickness_m;
     // A pushed sheet's tip starts one large rod clear of the fitted surface.
     const double travel = push ? n.embedment_m + scene.largest_diameter() : 0.0;
-    std::vector<int> first_discs;
     for (std::size_t k = 0; k < positions.size(); ++k) {
       ReinforcementReport::Nail nail;
       nail.head_along_m = positions[k];
@@ -166,20 +167,14 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       for (int m = 0; m <= intervals; ++m) report.rigid_discs.push_back(first + m);
       nail.discs = body.discs.size();
       nail.first_disc = first;
-      first_discs.push_back(first);
+      if (push) report.drive.bodies.push_back(first);
       report.nails.push_back(nail);
     }
-    if (push && !first_discs.empty()) {
-      // All sheets at once, under the weight at the initial box angle, at a speed that
-      // makes the travel a whole number of steps, so each stops flush; then they are free.
+    if (!report.drive.bodies.empty()) {
+      // A speed that makes the travel a whole number of steps, so each sheet stops flush.
       const double dt = engine.time_step();
-      const auto steps = static_cast<std::uint64_t>(std::ceil(travel / (n.insertion_speed_m_s * dt)));
-      const Vec2 velocity = (travel / (static_cast<double>(steps) * dt)) * dir;
-      engine.set_gravity(gravity_in_box_frame(scene.gravity, scene.tilt.initial_box_angle_deg));
-      for (int first : first_discs) engine.set_body_velocity(first, velocity);
-      for (std::uint64_t i = 0; i < steps; ++i) engine.step();
-      for (int first : first_discs) engine.set_body_velocity(first, std::nullopt);
-      report.nail_insertion_s = static_cast<double>(steps) * dt;
+      report.drive.steps = static_cast<std::uint64_t>(std::ceil(travel / (n.insertion_speed_m_s * dt)));
+      report.drive.velocity = (travel / (static_cast<double>(report.drive.steps) * dt)) * dir;
     }
   }
 

@@ -5,6 +5,7 @@
 // free rigid rows of discs with the rods they displace removed. Engine-neutral: it works
 // through the Engine interface only, and it is deterministic, so a model rebuilt from a
 // checkpoint gets the same ids.
+#include <cstdint>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -31,7 +32,14 @@ struct ReinforcementReport {
   };
   std::vector<Strip> strips;
   std::vector<Nail> nails;
-  double nail_insertion_s = 0.0;  ///< simulated time the sheets were pushed in (0: placed)
+  /// Pushed nails: the tilt run drives these bodies at `velocity` for the first `steps`
+  /// steps of its settling (kinematic), which brings each sheet's head flush, then frees them.
+  struct Drive {
+    std::vector<int> bodies;  ///< a disc id of each driven sheet
+    Vec2 velocity = Vec2::Zero();
+    std::uint64_t steps = 0;
+  };
+  Drive drive;
   bool toe_block = false;
   double toe_block_length_m = 0.0, toe_block_height_m = 0.0;
   std::size_t toe_block_rods_removed = 0;

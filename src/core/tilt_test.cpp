@@ -299,6 +299,7 @@ class TiltRun {
     write_file_atomically(plan_.file, bytes);
     // Continue exactly as a run resumed from this file would.
     engine_.rebuild(scene_, packing_, decode_checkpoint(bytes, plan_.file), plan_.file);
+    drive_sheets();
     if (hooks_.status) hooks_.status("checkpoint " + std::to_string(st_.checkpoints_written) + " written");
   }
 
@@ -325,8 +326,18 @@ class TiltRun {
       st_.potential_scale_j += (snap_.active[i] && !snap_.fixed[i]) ? snap_.mass[i] : 0.0;
     }
     st_.potential_scale_j *= scene_.gravity * scene_.box.height;
-    st_.settle_steps = static_cast<std::uint64_t>(std::llround(scene_.tilt.settle_time_s / dt_));
+    // Pushed nails go in first; the settling time proper follows once they are in.
+    st_.settle_steps = reinforcement_.drive.steps + static_cast<std::uint64_t>(std::llround(scene_.tilt.settle_time_s / dt_));
     st_.settling = true;
+    drive_sheets();
+  }
+
+  // Pushed nails are driven, kinematic, through the first drive.steps steps of the settling:
+  // at the start, and again on an engine rebuilt from a checkpoint taken meanwhile.
+  void drive_sheets() {
+    const ReinforcementReport::Drive& d = reinforcement_.drive;
+    if (!st_.settling || st_.settle_done >= d.steps) return;
+    for (int id : d.bodies) engine_->set_body_velocity(id, d.velocity);
   }
 
   // Continue from a checkpoint: what was settled and tilted before is in its state.
@@ -341,6 +352,7 @@ class TiltRun {
     reinforcement_ = engine_.rebuild(scene_, packing_, c, plan_.resume->source);
     result_.reinforcement = reinforcement_.to_json();
     st_ = c.state;
+    drive_sheets();
     if (hooks_.load_observer) hooks_.load_observer(st_.observer_state, plan_.resume->source);
     wall_before_ = st_.wall_time_s;
     cpu_before_ = st_.cpu_time_s;
@@ -359,6 +371,9 @@ class TiltRun {
     while (st_.settle_done < st_.settle_steps) {
       engine_->step();
       const std::uint64_t k = ++st_.settle_done;
+      if (k == reinforcement_.drive.steps) {  // the pushed nails are in: free them
+        for (int id : reinforcement_.drive.bodies) engine_->set_body_velocity(id, std::nullopt);
+      }
       if (k % check_every == 0 || k == st_.settle_steps) {
         engine_->snapshot(snap_);
         remove_lost();
