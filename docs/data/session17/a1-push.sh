@@ -1,0 +1,12 @@
+#!/bin/bash
+cd /work/main
+while [ ! -f runs/s17/a1-void.done ]; do sleep 20; done
+B=/tmp/tiltbox-s17q
+run() { # out angle seed
+  local nails="\"count\": 5, \"length_m\": 0.1, \"embedment_m\": 0.1, \"thickness_m\": 0.005, \"angle_to_surface_deg\": $2, \"insertion\": \"push\""
+  $B run scenes/A1.json --engine box2d --out runs/s17/$1 --quiet --set /packing/seed=$3 --set '/material="rods-calibrated"' \
+    --set "/reinforcement={\"nails\": {$nails}}" --set '/analysis={"every_deg":1.0}' --checkpoint-every 1 --resume > runs/s17/$1.log 2>&1
+}
+for s in 1 2 3; do run A1-push90-cal-seed$s 90.0 $s; done
+for s in 1 2 3; do run A1-push57.5-cal-seed$s 57.5 $s; done
+echo ALLDONE > runs/s17/a1-push.done
