@@ -1,8 +1,9 @@
 // Slope stabilization (core/reinforcement.h) on both engines: tape strips glue exactly the
 // rods of their bands into rigid clusters, a toe block keeps every rod out of its corner,
-// nails are rigid rows at the angle asked, the default nail positions fit every angle, bad
-// reinforcement blocks are refused, and on the test wedge tape strips raise the failure
-// angle, as they do in the paper's C1 against B1.
+// nails are rigid rows at the angle asked, pushed nails end where placed ones would with the
+// rods pushed aside, a void-only control removes the same rods and adds no sheet, the
+// default nail positions fit every angle, bad reinforcement blocks are refused, and on the
+// test wedge tape strips raise the failure angle, as they do in the paper's C1 against B1.
 #include <gtest/gtest.h>
 
 #include <cmath>

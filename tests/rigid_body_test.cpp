@@ -1,6 +1,7 @@
 // Rigid bodies on both engines: a two-disc body on an incline cannot roll, so it stays put
 // while tan(theta) < mu and slides at g (sin - mu cos) once tan(theta) > mu; a body's own
-// friction sets that mu against discs and leaves walls' alone.
+// friction sets that mu against discs, leaves walls' alone and survives a restore; a
+// driven (kinematic) body moves at its velocity whatever pushes it, and falls once freed.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -171,9 +171,12 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
       report.nails.push_back(nail);
     }
     if (!report.drive.bodies.empty()) {
-      // A speed that makes the travel a whole number of steps, so each sheet stops flush.
+      // A speed that makes the travel a whole number of steps, so each sheet stops flush;
+      // in the scene's seconds, which an engine that slows its dynamics (time_dilation)
+      // stretches as it stretches the tilt.
       const double dt = engine.time_step();
-      report.drive.steps = static_cast<std::uint64_t>(std::ceil(travel / (n.insertion_speed_m_s * dt)));
+      const double model_speed = n.insertion_speed_m_s / engine.time_dilation();
+      report.drive.steps = static_cast<std::uint64_t>(std::ceil(travel / (model_speed * dt)));
       report.drive.velocity = (travel / (static_cast<double>(report.drive.steps) * dt)) * dir;
     }
   }

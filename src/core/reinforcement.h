@@ -2,7 +2,8 @@
 // Builds a scene's slope stabilization (ReinforcementSpec, scene.h) into a tilt model whose
 // rods are already in place: tape strips become rigid clusters of the rods they glue, a
 // toe block becomes fixed wall segments with the rods inside it removed, and nails become
-// free rigid rows of discs with the rods they displace removed. Engine-neutral: it works
+// free rigid rows of discs, either placed with the rods they displace removed or built
+// lifted out of the slope for the tilt run to push in (Drive). Engine-neutral: it works
 // through the Engine interface only, and it is deterministic, so a model rebuilt from a
 // checkpoint gets the same ids.
 #include <cstdint>
