@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 #include <stdexcept>
+#include <string>
 
 #include "core/binary_io.h"
 #include "core/json_reader.h"
@@ -268,32 +269,35 @@ void Box2DEngine::set_segment_velocity(int id, const Vec2& velocity) {
                                           static_cast<float>(to_box2d_length(velocity.y()))));
 }
 
-void Box2DEngine::set_body_force(int id, const Vec2& force) {
+b2Body* Box2DEngine::rigid_body_of(int id, const char* caller) const {
   const DiscRecord& rec = discs_.at(static_cast<std::size_t>(id));
   if (rec.fixed || !rec.body || rec.body->GetFixtureList()->GetNext() == nullptr) {
-    throw std::invalid_argument("Box2DEngine::set_body_force: disc " + std::to_string(id) + " is not in a rigid body");
+    throw std::invalid_argument(std::string("Box2DEngine::") + caller + ": disc " + std::to_string(id) +
+                                " is not in a rigid body");
   }
+  return rec.body;
+}
+
+void Box2DEngine::set_body_force(int id, const Vec2& force) {
+  b2Body* body = rigid_body_of(id, "set_body_force");
   const b2Vec2 f(static_cast<float>(to_box2d_force(force.x())), static_cast<float>(to_box2d_force(force.y())));
   for (BodyForce& bf : body_forces_) {
-    if (bf.body == rec.body) {
+    if (bf.body == body) {
       bf.force = f;
       return;
     }
   }
-  body_forces_.push_back({rec.body, f});
+  body_forces_.push_back({body, f});
 }
 
 void Box2DEngine::set_body_velocity(int id, std::optional<Vec2> velocity) {
-  const DiscRecord& rec = discs_.at(static_cast<std::size_t>(id));
-  if (rec.fixed || !rec.body || rec.body->GetFixtureList()->GetNext() == nullptr) {
-    throw std::invalid_argument("Box2DEngine::set_body_velocity: disc " + std::to_string(id) + " is not in a rigid body");
-  }
+  b2Body* body = rigid_body_of(id, "set_body_velocity");
   // SetType rebuilds the body's contacts (the listener gives them their friction again) and,
   // back to dynamic, its mass from the fixtures' density.
-  rec.body->SetType(velocity ? b2_kinematicBody : b2_dynamicBody);
+  body->SetType(velocity ? b2_kinematicBody : b2_dynamicBody);
   const Vec2 v = velocity.value_or(Vec2::Zero());
-  rec.body->SetLinearVelocity(b2Vec2(static_cast<float>(to_box2d_length(v.x())), static_cast<float>(to_box2d_length(v.y()))));
-  rec.body->SetAngularVelocity(0.0f);
+  body->SetLinearVelocity(b2Vec2(static_cast<float>(to_box2d_length(v.x())), static_cast<float>(to_box2d_length(v.y()))));
+  body->SetAngularVelocity(0.0f);
 }
 
 void Box2DEngine::apply_pair_adhesion(const DiscRecord& a, const DiscRecord& b) {

@@ -10,8 +10,9 @@
 //   force   F_b = F / L          (kg unit / s^2); impulses likewise
 // Friction: Box2D mixes fixture frictions as sqrt(f1 f2); fixtures carry values chosen so
 // every pair gets the scene's coefficient, and the contact listener sets the own friction
-// of a rigid body's discs (RigidBodySpec::friction) on their contacts, which no mixing can. Sleeping and continuous collision are off (both
-// break a tilt test: SetGravity wakes nobody; CCD double-counts PostSolve and is 10x slower).
+// of a rigid body's discs (RigidBodySpec::friction) on their contacts, which no mixing can.
+// Sleeping and continuous collision are off (both break a tilt test: SetGravity wakes
+// nobody; CCD double-counts PostSolve and is 10x slower).
 // Rolling resistance, when the material has it, is a friction joint per contact
 // (rolling_joints.h).
 #include <memory>
@@ -122,6 +123,9 @@ class Box2DEngine final : public Engine {
     b2Vec2 force;  ///< Box2D units
   };
   Vec2 centre_of(const DiscRecord& d) const;  ///< metres, box frame
+  /// The body of the rigid body that holds disc `id`; throws std::invalid_argument naming
+  /// `caller` for a free or fixed disc.
+  b2Body* rigid_body_of(int id, const char* caller) const;
   /// Disc `id`'s circle on `body`, centred at `local` in the body's frame (Box2D units);
   /// `dynamic` gives it the rods' density, else none (a fixed disc on static_body_).
   b2Fixture* create_disc_fixture(b2Body* body, int id, double radius, const b2Vec2& local, bool dynamic);

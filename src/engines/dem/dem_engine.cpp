@@ -255,16 +255,18 @@ void DemEngine::set_adhesion(const AdhesionLaw& law) {
   }
 }
 
-void DemEngine::set_body_force(int id, const Vec2& force) {
+DemEngine::Body& DemEngine::rigid_body_of(int id, const char* caller) {
   const int body = body_of_.at(static_cast<std::size_t>(id));
-  if (body < 0) throw std::invalid_argument("DemEngine::set_body_force: disc " + std::to_string(id) + " is not in a rigid body");
-  bodies_[static_cast<std::size_t>(body)].external_force = force;
+  if (body < 0) {
+    throw std::invalid_argument(std::string("DemEngine::") + caller + ": disc " + std::to_string(id) + " is not in a rigid body");
+  }
+  return bodies_[static_cast<std::size_t>(body)];
 }
 
+void DemEngine::set_body_force(int id, const Vec2& force) { rigid_body_of(id, "set_body_force").external_force = force; }
+
 void DemEngine::set_body_velocity(int id, std::optional<Vec2> velocity) {
-  const int body = body_of_.at(static_cast<std::size_t>(id));
-  if (body < 0) throw std::invalid_argument("DemEngine::set_body_velocity: disc " + std::to_string(id) + " is not in a rigid body");
-  Body& b = bodies_[static_cast<std::size_t>(body)];
+  Body& b = rigid_body_of(id, "set_body_velocity");
   b.driven = velocity;
   b.v = velocity.value_or(Vec2::Zero());  // freed: at rest
   b.omega = 0.0;

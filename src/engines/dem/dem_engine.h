@@ -128,6 +128,9 @@ class DemEngine final : public Engine {
   };
 
   dem::ContactLaw law_for_wall(const Segment& s) const;
+  /// The rigid body that holds disc `id`; throws std::invalid_argument naming `caller` for a
+  /// disc of no body.
+  Body& rigid_body_of(int id, const char* caller);
   double mu_between_discs() const { return preparation_friction_.value_or(model_.friction); }
   void rebuild_neighbour_list();
   /// Copies the history of every pair of `old` that is still in `pairs`.
