@@ -90,6 +90,8 @@ TEST(DirectShear, BadScenesNameTheFileAndPath) {
       {"/loading/normal_stress_Pa/0", -5.0, "/loading/normal_stress_Pa/0"},
       {"/loading/max_displacement_m", 0.08, "/loading/max_displacement_m"},
       {"/loading/speed", 1.0, "/loading/speed"},
+      {"/output/peak_window_m", 0.003, "/output/peak_window_m"},  // more than half the 4 mm travel
+      {"/output/peak_window_m", 0.0, "/output/peak_window_m"},
       {"/kind", "biaxial", "/kind"},
   };
   for (const auto& c : cases) {
@@ -131,7 +133,7 @@ TEST(ShearCurveSummary, APeakInsideTheTravelIsFoundWhereItIsAndNotFlagged) {
   ShearTestResult t = synthetic_test(0.01, [](double d) {
     return d < 0.002 ? 20.0 + 5.0 * d / 0.002 : (d < 0.004 ? 25.0 - 7.0 * (d - 0.002) / 0.002 : 18.0);
   });
-  summarize_shear_curve(t, 1e-4);
+  summarize_shear_curve(t, 1e-4, 0.001);
   // Smoothed over +-1 mm of a triangle, the peak lies a little below 25 deg, at 2 mm.
   EXPECT_NEAR(t.peak_friction_deg, 23.4, 0.3);
   EXPECT_NEAR(t.peak_displacement_m, 0.002, 2e-4);
@@ -139,9 +141,31 @@ TEST(ShearCurveSummary, APeakInsideTheTravelIsFoundWhereItIsAndNotFlagged) {
   EXPECT_NEAR(t.residual_friction_deg, 18.0, 1e-9);  // the last quarter is flat
 }
 
+TEST(ShearCurveSummary, ANarrowerWindowReadsASharpPeakCloserToItsTop) {
+  // The triangle above, smoothed over +-0.3 mm instead of +-1 mm. Its sides climb 2.5 and
+  // fall 3.5 deg per mm, so a +-0.3 mm mean of the apex lies about 0.5 deg below 25 deg
+  // (24.49 by hand, at 1.9 mm), where +-1 mm reads about 23.4.
+  auto triangle = [](double d) {
+    return d < 0.002 ? 20.0 + 5.0 * d / 0.002 : (d < 0.004 ? 25.0 - 7.0 * (d - 0.002) / 0.002 : 18.0);
+  };
+  ShearTestResult wide = synthetic_test(0.01, triangle), narrow = synthetic_test(0.01, triangle);
+  summarize_shear_curve(wide, 1e-4, 0.001);
+  summarize_shear_curve(narrow, 1e-4, 0.0003);
+  EXPECT_NEAR(narrow.peak_friction_deg, 24.49, 0.05);
+  EXPECT_GT(narrow.peak_friction_deg, wide.peak_friction_deg + 0.8);
+  EXPECT_NEAR(narrow.peak_displacement_m, 0.0019, 1.5e-4);
+}
+
+TEST(DirectShear, ThePeakWindowIsReadFromTheSceneAndReported) {
+  nlohmann::json doc = small_shear_scene();
+  EXPECT_DOUBLE_EQ(read_direct_shear_scene(doc, "s.json").peak_window_m, 0.002);  // the documented default
+  doc["output"]["peak_window_m"] = 0.0006;
+  EXPECT_DOUBLE_EQ(read_direct_shear_scene(doc, "s.json").peak_window_m, 0.0006);
+}
+
 TEST(ShearCurveSummary, ACurveStillRisingAtTheEndFlagsItsPeakAsALowerBound) {
   ShearTestResult t = synthetic_test(0.006, [](double d) { return 15.0 + 1000.0 * d; });
-  summarize_shear_curve(t, 1e-4);
+  summarize_shear_curve(t, 1e-4, 0.001);
   EXPECT_TRUE(t.peak_at_end_of_travel);
   EXPECT_GT(t.peak_displacement_m, 0.006 - 0.0011);
   EXPECT_LT(t.peak_friction_deg, 21.0);  // below the last row's 21 deg: a lower bound

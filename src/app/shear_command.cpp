@@ -38,7 +38,8 @@ int run_direct_shear_scene(const nlohmann::json& document, const std::string& sc
                             {{"normal_stress_Pa", scene.loading.normal_stress_Pa},
                              {"consolidation_time_s", scene.loading.consolidation_time_s},
                              {"shear_velocity_m_per_s", scene.loading.shear_velocity_m_per_s},
-                             {"max_displacement_m", scene.loading.max_displacement_m}}}};
+                             {"max_displacement_m", scene.loading.max_displacement_m}}},
+                           {"curve", {{"record_every_m", scene.record_every_m}, {"peak_window_m", scene.peak_window_m}}}};
   try {
     const DirectShearResult r = run_direct_shear(
         scene, [&] { return make_engine(engine, scene.base); }, [&] { return make_deposition_engine(scene.base); },

@@ -229,7 +229,7 @@ ShearTestResult shear_one(const DirectShearScene& scene, Engine& engine, const P
   }
   out.steps = engine.steps_taken();
 
-  summarize_shear_curve(out, scene.record_every_m);
+  summarize_shear_curve(out, scene.record_every_m, 0.5 * scene.peak_window_m);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return out;
 }
@@ -356,6 +356,11 @@ DirectShearScene read_direct_shear_scene(const nlohmann::json& document, const s
   load.finish();
   if (auto o = root.find("output")) {
     s.record_every_m = o->number_or("record_every_m", s.record_every_m, Range::positive());
+    s.peak_window_m = o->number_or("peak_window_m", s.peak_window_m, Range::positive());
+    if (s.peak_window_m > 0.5 * s.loading.max_displacement_m) {
+      o->at("peak_window_m").fail("must be at most half the shear travel (loading.max_displacement_m = " +
+                                  std::to_string(s.loading.max_displacement_m) + " m)");
+    }
     o->finish();
   }
   if (auto ref = root.find("reference")) {

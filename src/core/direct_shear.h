@@ -44,6 +44,11 @@ struct DirectShearScene {
   ShearBoxSpec box;
   ShearLoadingSpec loading;
   double record_every_m = 2.5e-4;  ///< shear-displacement interval of the curve's rows
+  /// Full width of the moving average the peak is read from: a single row carries the
+  /// stick-slip of a few contacts. In metres, so a finer grain is smoothed over more of its
+  /// diameters unless its scene scales the window too (docs/calibration.md measures what
+  /// scaling it does to shear-II, which keeps 2 mm: its fit was made there).
+  double peak_window_m = 0.002;
   std::optional<std::pair<double, double>> reference_friction_deg;  ///< the rods' measured range
 };
 
@@ -66,7 +71,7 @@ struct ShearRecord {
 struct ShearTestResult {
   double applied_normal_stress_Pa = 0.0;
   std::vector<ShearRecord> curve;
-  double peak_friction_deg = 0.0;      ///< of the curve smoothed over 2 mm
+  double peak_friction_deg = 0.0;      ///< of the curve smoothed over the scene's peak window
   double peak_displacement_m = 0.0;
   /// The smoothed curve is highest within its last window: still rising (or climbing
   /// again) when the travel ends, so the peak is a lower bound.
@@ -93,7 +98,7 @@ struct DirectShearResult {
 /// noise of a few force chains breaking), its displacement and whether it falls within
 /// the last window; residual over the last quarter; the largest dilation. Fills those
 /// fields of `test` from its curve.
-void summarize_shear_curve(ShearTestResult& test, double record_every_m, double half_window_m = 0.001);
+void summarize_shear_curve(ShearTestResult& test, double record_every_m, double half_window_m);
 
 /// Deposits the sample on `make_deposition_engine`'s engine (frictionless, as the tilt
 /// scenes' packings, then trimmed to the box height 2h), then for each normal stress
