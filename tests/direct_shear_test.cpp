@@ -156,11 +156,19 @@ TEST(ShearCurveSummary, ANarrowerWindowReadsASharpPeakCloserToItsTop) {
   EXPECT_NEAR(narrow.peak_displacement_m, 0.0019, 1.5e-4);
 }
 
-TEST(DirectShear, ThePeakWindowIsReadFromTheSceneAndReported) {
+TEST(DirectShear, TheScenesPeakWindowIsTheOneTheTestIsReadWith) {
   nlohmann::json doc = small_shear_scene();
   EXPECT_DOUBLE_EQ(read_direct_shear_scene(doc, "s.json").peak_window_m, 0.002);  // the documented default
   doc["output"]["peak_window_m"] = 0.0006;
-  EXPECT_DOUBLE_EQ(read_direct_shear_scene(doc, "s.json").peak_window_m, 0.0006);
+  ASSERT_DOUBLE_EQ(read_direct_shear_scene(doc, "s.json").peak_window_m, 0.0006);
+  // The run's own summary is its curve read over +-0.3 mm, and not over the default +-1 mm.
+  const ShearTestResult run = run_small(doc, "box2d").tests[0];
+  ShearTestResult narrow = run, wide = run;
+  summarize_shear_curve(narrow, 2.5e-4, 0.0003);
+  summarize_shear_curve(wide, 2.5e-4, 0.001);
+  EXPECT_DOUBLE_EQ(run.peak_friction_deg, narrow.peak_friction_deg);
+  EXPECT_DOUBLE_EQ(run.peak_displacement_m, narrow.peak_displacement_m);
+  EXPECT_NE(run.peak_friction_deg, wide.peak_friction_deg);
 }
 
 TEST(ShearCurveSummary, ACurveStillRisingAtTheEndFlagsItsPeakAsALowerBound) {
