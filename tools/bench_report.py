@@ -101,9 +101,12 @@ def overrides_of(runs_of_setting):
 
 def is_engine_setting(runs_of_setting):
     """Only engine settings can become an engine's default: the tilt rate and the record
-    interval are the protocol, the same for every engine, and stay the scene's to set."""
+    interval are the protocol, the same for every engine, and stay the scene's to set.
+    A study made on another material than the scene's (`--set /material=...` on every run)
+    judges engine settings on that material: the material is the study's, not a setting."""
     r = next(iter(runs_of_setting.values()))
-    return all(o.startswith("/engines/") for o in r.get("overrides", []) if not o.startswith("/packing/seed="))
+    return all(o.startswith("/engines/") for o in r.get("overrides", [])
+               if not o.startswith(("/packing/seed=", "/material=")))
 
 
 # What a study's errors are measured against, best first: "ref", the finest value of every

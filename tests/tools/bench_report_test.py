@@ -55,6 +55,18 @@ class ReferenceTest(unittest.TestCase):
         self.assertEqual(set(within), {"default"})
         self.assertFalse(any("Protocol settings" in line for line in lines))
 
+    def test_a_study_on_another_material_still_judges_its_engine_settings(self):
+        # Every run of the study carries the material; only the tilt rate makes a protocol setting.
+        material = "/material=rods-calibrated-II"
+        runs = {"engref": {1: run(22.9, 30000, FINE, [material, "/engines/dem/inertia_scale=1"])},
+                "default": {1: run(22.6, 5000, SLOW, [material])},
+                "rate2": {1: run(23.0, 2500, SLOW, [material, "/tilt/rate_deg_per_s=2.0"])}}
+        rows = {r["setting"]: r for r in bench_report.summarize(runs)}
+        self.assertTrue(rows["default"]["engine_setting"])
+        self.assertFalse(rows["rate2"]["engine_setting"])
+        _, (within, _, _) = study("B1", runs)
+        self.assertEqual(set(within), {"default"})
+
 
 def a1_and_b1_defaults(a1_slow_angle, b1_slow_label):
     """engine_defaults over two studies: A1 against ref (the fast setting passes, 0.1 deg
