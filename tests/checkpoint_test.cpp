@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -452,6 +453,37 @@ TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   // Once completed, a further call only says so.
   EXPECT_EQ(run_segment(segment(2)), 0);
   EXPECT_EQ(read_json(store + "/small/run.json").at("segments").size(), segments.size());
+}
+
+// A long run meant to be compared with another can share its executable: --at names the
+// commit it is built at, in the first call only, and must be a commit.
+TEST(LongRun, AtNamesTheCommitTheRunIsBuiltAtAndIsCheckedFirst) {
+  test::TempDir dir("long-run-at");
+  const std::string scene = test::write_scene(dir, checkpoint_scene());
+  const std::string store = dir.file("store");
+  const std::string tool = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
+                           " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR + "/long-run ";
+  const auto run_tool = [](const std::string& cmd) {
+    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(run_tool(tool + "bad --hours 0.0003 --at no-such-commit -- " + scene + " --engine dem"), 2);
+  EXPECT_FALSE(std::filesystem::exists(store + "/bad/run.json"));
+
+  // The repository's first commit: never HEAD once a second exists, so the test sees --at obeyed.
+  std::string first;
+  {
+    FILE* git = popen(("git -C " + std::string(TILTBOX_TOOLS_DIR) + " rev-list --max-parents=0 HEAD").c_str(), "r");
+    ASSERT_NE(git, nullptr);
+    char line[64] = {};
+    if (std::fgets(line, sizeof line, git) != nullptr) first = std::string(line, 40);
+    pclose(git);
+  }
+  ASSERT_EQ(first.size(), 40u);
+  ASSERT_EQ(run_tool(tool + "old --hours 0.0003 --at " + first + " -- " + scene + " --engine dem"), 0);
+  EXPECT_EQ(read_json(store + "/old/run.json").at("commit"), first);
+  // Only the first call chooses the commit.
+  EXPECT_EQ(run_tool(tool + "old --hours 0.0003 --at " + first), 2);
 }
 
 TEST(Reproducibility, TheSameRunTwiceGivesBitwiseTheSameResultNumbers) {

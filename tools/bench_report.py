@@ -329,10 +329,13 @@ def study_section(name, commands, runs, rows):
     if ref_name is None:
         lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
     elif ref_name == "engref":
-        lines += ["The reference is `engref`, the finest engine setting at the scene's own protocol (its tilt "
-                  "rate and record interval): the full reference (`ref`, also at 0.5 deg/s and every 0.01 deg) "
-                  "has not run. The errors below judge engine settings alone; a protocol setting's difference "
-                  "to it mixes both axes and is not judged.", ""]
+        finest = ("the paper's masses (inertia_scale 1) at the scene's own protocol (its tilt rate and "
+                  "record interval) and step fraction; on A1 a tenth of the step moved the angle by 0.01 deg"
+                  if name.endswith("-dem") else
+                  "the finest engine setting at the scene's own protocol (its tilt rate and record interval)")
+        lines += [f"The reference is `engref`, {finest}: the full reference (`ref`, also at 0.5 deg/s and every "
+                  "0.01 deg) has not run. The errors below judge engine settings alone; a protocol setting's "
+                  "difference to it mixes both axes and is not judged.", ""]
     elif ref_name not in REFERENCES:
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
