@@ -90,7 +90,7 @@ def overrides_of(runs_of_setting):
     r = next(iter(runs_of_setting.values()))
     overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")]
     overrides = ", ".join(overridden)
-    ran = settings_text(sorted(r.get("engine_settings", {}).items()))
+    ran = settings_text(sorted((k, v) for k, v in r.get("engine_settings", {}).items() if k not in DERIVED_SETTINGS))
     if not overrides:
         return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
     if ran and not any(o.startswith("/engines/") for o in overridden):
@@ -127,8 +127,16 @@ def engine_settings_of(runs_of_setting):
     sortable tuple, or None where the seeds differ (a "default" re-run by a binary whose
     default had changed). The choice of a default compares these, not the labels: the
     label "default" named 50/20 before session 13 and 20/8 after."""
-    ran = {tuple(sorted(r.get("engine_settings", {}).items())) for r in runs_of_setting.values()}
+    ran = {tuple(sorted((k, v) for k, v in r.get("engine_settings", {}).items() if k not in DERIVED_SETTINGS))
+           for r in runs_of_setting.values()}
     return ran.pop() if len(ran) == 1 else None
+
+
+# What result.json's engine_settings report that the engine derives from the settings and the
+# scene (the dem engine's critical and used steps, its per-rod contact constants, the threads
+# it got): not settings, and different from scene to scene for the same setting.
+DERIVED_SETTINGS = {"critical_time_step_s", "time_step_used_s", "threads_used", "kn_per_rod_N_per_m",
+                    "ks_per_rod_N_per_m", "eta_n_per_rod_Ns_per_m", "eta_s_per_rod_Ns_per_m"}
 
 
 def settings_text(ran):
@@ -285,6 +293,20 @@ def engine_defaults(within, kept, unreferenced):
         lines.append(f"- {engine}: **{settings_text(best)}**, the cheapest engine setting "
                      f"within {TOLERANCE_DEG} deg on every study of it ({per_study})."
                      + (f" Provisional while {'; '.join(unfinished)}." if unfinished else ""))
+        # The dem engine refuses inertia scaling with rolling resistance (measured -1.62 deg on
+        # A1, docs/dem-engine.md), so a scene that also runs the calibrated presets can only
+        # ship a setting at the paper's masses: name the cheapest of those too.
+        unscaled = [ran for ran in common if dict(ran).get("inertia_scale", 1.0) == 1.0]
+        if engine == "dem" and best not in unscaled:
+            if unscaled:
+                safe = min(unscaled, key=lambda ran: sum(ok[n][ran]["cost"] for n in names))
+                lines.append(f"- {engine} at the paper's masses (inertia_scale 1, which a scene that also runs a "
+                             f"rolling-resisted preset must keep): **{settings_text(safe)}** ("
+                             + "; ".join(f"{n} ({ok[n][safe]['setting']}): mean |error| {ok[n][safe]['mean_abs']:.2f} "
+                                         f"deg, {ok[n][safe]['cost']:.0f} s" for n in names) + ").")
+            else:
+                lines.append(f"- {engine} at the paper's masses (inertia_scale 1): no setting is within "
+                             f"{TOLERANCE_DEG} deg on all of its studies.")
     return lines + [""]
 
 

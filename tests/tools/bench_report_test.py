@@ -68,6 +68,21 @@ class ReferenceTest(unittest.TestCase):
         self.assertEqual(set(within), {"default"})
 
 
+class DemUnscaledDefaultTest(unittest.TestCase):
+    def test_the_cheapest_setting_at_the_papers_masses_is_named_beside_a_scaled_one(self):
+        # With what the engine derives (different per scene), which is neither shown nor matched.
+        dem = {"stiffness_scale": 0.01, "inertia_scale": 1.0, "time_step_used_s": 2.7e-7}
+        runs = {"ref": {1: run(33.4, 3200, dict(dem, time_step_fraction=0.1))},
+                "S10": {1: run(33.3, 120, dict(dem, inertia_scale=10.0), ["/engines/dem/inertia_scale=10"])},
+                "k0.001": {1: run(33.0, 280, dict(dem, stiffness_scale=0.001), ["/engines/dem/stiffness_scale=0.001"])},
+                "default": {1: run(33.0, 840, dem)}}
+        _, a2 = study("A2-dem", runs)
+        lines = bench_report.engine_defaults({"A2-dem": a2}, {}, [])
+        self.assertIn("**inertia_scale=10.0, stiffness_scale=0.01**", lines[2])
+        self.assertIn("paper's masses", lines[3])
+        self.assertIn("**inertia_scale=1.0, stiffness_scale=0.001**", lines[3])
+
+
 def a1_and_b1_defaults(a1_slow_angle, b1_slow_label):
     """engine_defaults over two studies: A1 against ref (the fast setting passes, 0.1 deg
     off; the slow one at a1_slow_angle against 22.0), B1 against engref (the fast setting
