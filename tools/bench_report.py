@@ -352,7 +352,7 @@ def study_section(name, commands, runs, rows):
         lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
     elif ref_name == "engref":
         finest = ("the paper's masses (inertia_scale 1) at the scene's own protocol (its tilt rate and "
-                  "record interval) and step fraction; on A1 a tenth of the step moved the angle by 0.01 deg"
+                  "record interval) and step fraction; on A1 half the step (`frac01`) moved the angle by 0.01 deg"
                   if name.endswith("-dem") else
                   "the finest engine setting at the scene's own protocol (its tilt rate and record interval)")
         lines += [f"The reference is `engref`, {finest}: the full reference (`ref`, also at 0.5 deg/s and every "
