@@ -332,9 +332,18 @@ TEST_P(Checkpoints, PushedNailsResumeBitwiseFromADrivingOrALaterCheckpoint) {
 
 // --- the command line: SIGKILL and --resume
 
-int run_cli(const std::string& args) {
-  const int status = std::system((std::string(TILTBOX_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+// A shell command's exit status, its output discarded (-1 if it did not exit).
+int run_shell(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int run_cli(const std::string& args) { return run_shell(std::string(TILTBOX_BINARY) + " " + args); }
+
+// tools/long-run on the tests' binary, parking in store and working in work, up to NAME.
+std::string long_run_tool(const std::string& store, const std::string& work) {
+  return std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
+         " TILTBOX_LONG_RUN_WORK=" + work + " " + TILTBOX_TOOLS_DIR + "/long-run ";
 }
 
 nlohmann::json read_json(const std::string& file) { return nlohmann::json::parse(read_bytes(file)); }
@@ -423,20 +432,15 @@ TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   ASSERT_EQ(run_cli("run " + scene + " --engine dem --quiet --cache-dir " + cache + " --out " +
                     dir.file("whole")),
             0);
-  const std::string tool = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
-                           " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR + "/long-run small";
+  const std::string tool = long_run_tool(store, dir.file("work")) + "small";
   // A segment of s seconds. Each one goes back to the last checkpoint, so on a loaded
   // machine a fixed short segment might never reach the next: they grow by a second each.
   const auto segment = [&tool](int seconds) { return tool + " --hours " + std::to_string(seconds / 3600.0); };
-  const auto run_segment = [](const std::string& cmd) {
-    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  };
-  ASSERT_EQ(run_segment(segment(2) + " --every 0.1 -- " + scene + " --engine dem"), 0);
+  ASSERT_EQ(run_shell(segment(2) + " --every 0.1 -- " + scene + " --engine dem"), 0);
   // Starting it twice is an error; so is a later call without the start's command.
-  EXPECT_EQ(run_segment(segment(2) + " -- " + scene), 2);
+  EXPECT_EQ(run_shell(segment(2) + " -- " + scene), 2);
   for (int i = 0; i < 30 && !std::filesystem::exists(store + "/small/out/result.json"); ++i) {
-    ASSERT_EQ(run_segment(segment(2 + i)), 0) << "segment " << i;
+    ASSERT_EQ(run_shell(segment(2 + i)), 0) << "segment " << i;
   }
   const nlohmann::json run = read_json(store + "/small/run.json");
   const auto& segments = run.at("segments");
@@ -451,7 +455,7 @@ TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   EXPECT_EQ(read_bytes(store + "/small/out/series.csv"), read_bytes(dir.file("whole/series.csv")));
   EXPECT_FALSE(std::filesystem::exists(store + "/small/out/checkpoint.bin"));
   // Once completed, a further call only says so.
-  EXPECT_EQ(run_segment(segment(2)), 0);
+  EXPECT_EQ(run_shell(segment(2)), 0);
   EXPECT_EQ(read_json(store + "/small/run.json").at("segments").size(), segments.size());
 }
 
@@ -461,13 +465,8 @@ TEST(LongRun, AtNamesTheCommitTheRunIsBuiltAtAndIsCheckedFirst) {
   test::TempDir dir("long-run-at");
   const std::string scene = test::write_scene(dir, checkpoint_scene());
   const std::string store = dir.file("store");
-  const std::string tool = std::string("TILTBOX_LONG_RUN_BIN=") + TILTBOX_BINARY + " TILTBOX_LONG_RUN_STORE=" + store +
-                           " TILTBOX_LONG_RUN_WORK=" + dir.file("work") + " " + TILTBOX_TOOLS_DIR + "/long-run ";
-  const auto run_tool = [](const std::string& cmd) {
-    const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  };
-  EXPECT_EQ(run_tool(tool + "bad --hours 0.0003 --at no-such-commit -- " + scene + " --engine dem"), 2);
+  const std::string tool = long_run_tool(store, dir.file("work"));
+  EXPECT_EQ(run_shell(tool + "bad --hours 0.0003 --at no-such-commit -- " + scene + " --engine dem"), 2);
   EXPECT_FALSE(std::filesystem::exists(store + "/bad/run.json"));
 
   // The repository's first commit: never HEAD once a second exists, so the test sees --at obeyed.
@@ -480,10 +479,10 @@ TEST(LongRun, AtNamesTheCommitTheRunIsBuiltAtAndIsCheckedFirst) {
     pclose(git);
   }
   ASSERT_EQ(first.size(), 40u);
-  ASSERT_EQ(run_tool(tool + "old --hours 0.0003 --at " + first + " -- " + scene + " --engine dem"), 0);
+  ASSERT_EQ(run_shell(tool + "old --hours 0.0003 --at " + first + " -- " + scene + " --engine dem"), 0);
   EXPECT_EQ(read_json(store + "/old/run.json").at("commit"), first);
   // Only the first call chooses the commit.
-  EXPECT_EQ(run_tool(tool + "old --hours 0.0003 --at " + first), 2);
+  EXPECT_EQ(run_shell(tool + "old --hours 0.0003 --at " + first), 2);
 }
 
 TEST(Reproducibility, TheSameRunTwiceGivesBitwiseTheSameResultNumbers) {

@@ -90,7 +90,7 @@ def overrides_of(runs_of_setting):
     r = next(iter(runs_of_setting.values()))
     overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")]
     overrides = ", ".join(overridden)
-    ran = settings_text(sorted((k, v) for k, v in r.get("engine_settings", {}).items() if k not in DERIVED_SETTINGS))
+    ran = settings_text(settings_ran(r))
     if not overrides:
         return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
     if ran and not any(o.startswith("/engines/") for o in overridden):
@@ -127,8 +127,7 @@ def engine_settings_of(runs_of_setting):
     sortable tuple, or None where the seeds differ (a "default" re-run by a binary whose
     default had changed). The choice of a default compares these, not the labels: the
     label "default" named 50/20 before session 13 and 20/8 after."""
-    ran = {tuple(sorted((k, v) for k, v in r.get("engine_settings", {}).items() if k not in DERIVED_SETTINGS))
-           for r in runs_of_setting.values()}
+    ran = {settings_ran(r) for r in runs_of_setting.values()}
     return ran.pop() if len(ran) == 1 else None
 
 
@@ -137,6 +136,11 @@ def engine_settings_of(runs_of_setting):
 # it got): not settings, and different from scene to scene for the same setting.
 DERIVED_SETTINGS = {"critical_time_step_s", "time_step_used_s", "threads_used", "kn_per_rod_N_per_m",
                     "ks_per_rod_N_per_m", "eta_n_per_rod_Ns_per_m", "eta_s_per_rod_Ns_per_m"}
+
+
+def settings_ran(result):
+    """One run's engine settings, without what the engine derived, as a sorted tuple."""
+    return tuple(sorted((k, v) for k, v in result.get("engine_settings", {}).items() if k not in DERIVED_SETTINGS))
 
 
 def settings_text(ran):
@@ -296,8 +300,8 @@ def engine_defaults(within, kept, unreferenced):
         # The dem engine refuses inertia scaling with rolling resistance (measured -1.62 deg on
         # A1, docs/dem-engine.md), so a scene that also runs the calibrated presets can only
         # ship a setting at the paper's masses: name the cheapest of those too.
-        unscaled = [ran for ran in common if dict(ran).get("inertia_scale", 1.0) == 1.0]
-        if engine == "dem" and best not in unscaled:
+        unscaled = [ran for ran in common if dict(ran).get("inertia_scale", 1.0) == 1.0] if engine == "dem" else [best]
+        if best not in unscaled:
             if unscaled:
                 safe = min(unscaled, key=lambda ran: sum(ok[n][ran]["cost"] for n in names))
                 lines.append(f"- {engine} at the paper's masses (inertia_scale 1, which a scene that also runs a "
