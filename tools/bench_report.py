@@ -283,9 +283,18 @@ def engine_defaults(within, kept, unreferenced):
     for engine in sorted({name.rsplit("-", 1)[1] for name in within}):
         names = sorted(n for n in within if n.rsplit("-", 1)[1] == engine)
         # Each study's passing rows by the engine settings they ran, so that a setting is
-        # matched across studies whatever it was called in each.
-        ok = {n: {r["engine_settings_ran"]: r for r in within[n][0].values() if r["engine_settings_ran"]}
-              for n in names}
+        # matched across studies whatever it was called in each. A setting that only some
+        # studies' runs report is one the others' scenes do not use (the dem engine reports
+        # rolling_damping_ratio only for a rolling-resisted material), so it is left out of
+        # the match rather than making every setting differ.
+        shared = set.intersection(*({k for r in within[n][0].values() if r["engine_settings_ran"]
+                                     for k, _ in r["engine_settings_ran"]} for n in names))
+        ok = {}
+        for n in names:
+            ok[n] = {}
+            for r in sorted(within[n][0].values(), key=lambda r: -r["cost"]):  # the cheaper row last, so it stays
+                if r["engine_settings_ran"]:
+                    ok[n][tuple((k, v) for k, v in r["engine_settings_ran"] if k in shared)] = r
         common = set.intersection(*(set(ok[n]) for n in names))
         if not common:
             lines.append(f"- {engine} ({', '.join(names)}): no engine setting is within {TOLERANCE_DEG} deg on all of them.")

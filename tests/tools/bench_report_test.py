@@ -82,6 +82,26 @@ class DemUnscaledDefaultTest(unittest.TestCase):
         self.assertIn("paper's masses", lines[3])
         self.assertIn("**inertia_scale=1.0, stiffness_scale=0.001**", lines[3])
 
+    def test_a_setting_only_the_rolling_resisted_study_reports_does_not_split_the_match(self):
+        # The rolling-resisted study cannot run S10 (refused) and its runs report the rolling
+        # damping ratio, which the frictional study's do not: both studies still share
+        # k0.001 and the default, and the cheaper in total (k0.001: 280 + 150 s) is chosen.
+        dem = {"stiffness_scale": 0.01, "inertia_scale": 1.0}
+        _, a2 = study("A2-dem", {"ref": {1: run(33.4, 3200, dict(dem, time_step_fraction=0.1))},
+                                 "S10": {1: run(33.3, 120, dict(dem, inertia_scale=10.0))},
+                                 "k0.001": {1: run(33.0, 280, dict(dem, stiffness_scale=0.001))},
+                                 "default": {1: run(33.0, 840, dem)}})
+        rolling = dict(dem, rolling_damping_ratio=0.3)
+        _, a1 = study("A1-rods-calibrated-dem", {"ref": {1: run(25.6, 1700, dict(rolling, time_step_fraction=0.1))},
+                                                 "k0.001": {1: run(25.3, 150, dict(rolling, stiffness_scale=0.001))},
+                                                 "default": {1: run(25.7, 480, rolling)}})
+        lines = bench_report.engine_defaults({"A2-dem": a2, "A1-rods-calibrated-dem": a1}, {}, [])
+        chosen = next(line for line in lines if line.startswith("- dem"))
+        self.assertIn("**inertia_scale=1.0, stiffness_scale=0.001**", chosen)
+        self.assertIn("A1-rods-calibrated-dem (k0.001)", chosen)
+        self.assertIn("A2-dem (k0.001)", chosen)
+        self.assertFalse(any("paper's masses" in line for line in lines))
+
 
 def a1_and_b1_defaults(a1_slow_angle, b1_slow_label):
     """engine_defaults over two studies: A1 against ref (the fast setting passes, 0.1 deg
