@@ -271,6 +271,18 @@ def rows_of_section(lines):
     return sorted(rows, key=lambda r: r["cost"])
 
 
+def rows_by_settings(rows, keys):
+    """Rows that ran one engine setting for all their seeds, by that setting restricted to
+    keys; where two rows agree on those, the cheaper one."""
+    by_settings = {}
+    for r in rows:
+        if r["engine_settings_ran"]:
+            ran = tuple((k, v) for k, v in r["engine_settings_ran"] if k in keys)
+            if ran not in by_settings or r["cost"] < by_settings[ran]["cost"]:
+                by_settings[ran] = r
+    return by_settings
+
+
 def engine_defaults(within, kept, unreferenced):
     """An engine's default must hold on every case studied: the engine setting within the
     tolerance on every study of that engine whose reference has run, cheapest in total."""
@@ -289,12 +301,7 @@ def engine_defaults(within, kept, unreferenced):
         # the match rather than making every setting differ.
         shared = set.intersection(*({k for r in within[n][0].values() if r["engine_settings_ran"]
                                      for k, _ in r["engine_settings_ran"]} for n in names))
-        ok = {}
-        for n in names:
-            ok[n] = {}
-            for r in sorted(within[n][0].values(), key=lambda r: -r["cost"]):  # the cheaper row last, so it stays
-                if r["engine_settings_ran"]:
-                    ok[n][tuple((k, v) for k, v in r["engine_settings_ran"] if k in shared)] = r
+        ok = {n: rows_by_settings(within[n][0].values(), shared) for n in names}
         common = set.intersection(*(set(ok[n]) for n in names))
         if not common:
             lines.append(f"- {engine} ({', '.join(names)}): no engine setting is within {TOLERANCE_DEG} deg on all of them.")
