@@ -15,6 +15,12 @@ up to date, with the invocation that ran them: a later machine adds cases and se
 table instead of starting it again. Rows archived from an earlier page rather than from
 their runs (docs/data/validation/reconstruct_7f2bd18.py) carry their group's median wall
 time in group_median_wall_s, which stands in for the run's own.
+
+A run made with a scene value changed (tools/validate --vary /adhesion/force_N=0.0667: a
+sweep parameter other than /material, a column of its own) is a case of its own, named by
+that value ("B2 (force_N = 0.0667)"): it stands beside the case as the scene ships it, is
+compared with the experiment of its scene, and never enters the ordering of the stabilized
+cases, which is of the scenes as shipped.
 """
 import csv
 import json
@@ -31,12 +37,26 @@ EXPERIMENT_FAILURE = {
 }
 
 
+def scene_of(case):
+    """The scene a case of the table ran: "B2" for "B2" and for "B2 (force_N = 0.0667)"."""
+    return case.split(" ", 1)[0]
+
+
+def case_of(run):
+    """A run's case: its scene, and the scene values it changed (the sweep's parameters but
+    the material, which is a column of the table), if any."""
+    varied = [(p, v) for p, v in run.items() if p.startswith("/") and p != "/material" and v]
+    if not varied:
+        return run["scene"]
+    return run["scene"] + " (" + ", ".join(f"{p.rsplit('/', 1)[-1]} = {v.strip(chr(34))}" for p, v in varied) + ")"
+
+
 def measured_groups(page):
     """(case, engine, preset) of every row of the page as last written with a finished seed."""
     keys = set()
     for line in page.read_text().splitlines() if page.exists() else []:
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) == 13 and cells[0] in CASES and cells[3].split("/")[0] not in ("", "0"):
+        if len(cells) == 13 and scene_of(cells[0]) in CASES and cells[3].split("/")[0] not in ("", "0"):
             keys.add(tuple(cells[:3]))
     return keys
 
@@ -97,7 +117,7 @@ def main():
     groups = {}  # (case, engine, preset) -> its runs
     for r in rows:
         preset = r.get("/material", "").strip('"')
-        groups.setdefault((r["scene"], r["engine"], preset), []).append(r)
+        groups.setdefault((case_of(r), r["engine"], preset), []).append(r)
     # The presets the sweep ran, the paper's first: rods-calibrated is fitted on the type I
     # shear box, rods-calibrated-II on the type II one (the rods of cases B, C and D).
     presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
@@ -131,12 +151,16 @@ def case_table(groups):
              "the type II box, the rods of cases B, C and D (docs/calibration.md). The dem engine runs at",
              "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
              "allows 1 deg either side of it (issue 7's criterion). The slip surface's deepest point is given",
-             "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.", "",
+             "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.",
+             "A case named with a value in brackets ran with that one scene value changed (tools/validate",
+             "--vary): B2 (force_N = 0.0667) has the paper's 0.2 N bridge force scaled by the type II rods'",
+             "thickness, a third of type I's (docs/results-session20.md).", "",
              "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape; max depth per seed) | experiment's failure | median wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     angles_by_seed = {}  # (case, engine, preset) -> {seed: failure angle}
-    for case in CASES:
-        for key in sorted(k for k in groups if k[0] == case):
+    for scene in CASES:
+        for key in sorted(k for k in groups if scene_of(k[0]) == scene):
+            case = key[0]
             g = groups[key]
             done = [r for r in g if r["status"] == "completed" and r["failure_angle_deg"]]
             angles = [float(r["failure_angle_deg"]) for r in done]
@@ -152,8 +176,8 @@ def case_table(groups):
             lines.append(
                 f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
                 f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "
-                f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(case, '')} | {inside} | {near} | "
-                f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[case]} | "
+                f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(scene, '')} | {inside} | {near} | "
+                f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[scene]} | "
                 f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
     return lines, angles_by_seed
 
@@ -178,9 +202,12 @@ def moisture_section(means, presets):
     lines = ["", "## From dry to moist", "",
              "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
              "the paper's DEM: A1 25 -> A2 30 deg.", ""]
+    # Each moist case, as shipped and as varied (a scaled bridge force, say), from its dry one.
+    pairs = [(dry, moist) for dry, scene in (("A1", "A2"), ("B1", "B2"))
+             for moist in sorted({k[0] for k in means if scene_of(k[0]) == scene} | {scene})]
     for engine in ("box2d", "dem"):
         for preset in presets:
-            for dry, moist in (("A1", "A2"), ("B1", "B2")):
+            for dry, moist in pairs:
                 a, b = means.get((dry, engine, preset)), means.get((moist, engine, preset))
                 if a is None and b is None:
                     continue
@@ -194,7 +221,8 @@ def moisture_section(means, presets):
 def engines_section(angles_by_seed, presets):
     lines = ["", "## The two engines on the same case", "",
              "Paired on the packing seeds both engines have finished, so the packing's scatter cancels.", ""]
-    for case in CASES:
+    cases = sorted({k[0] for k in angles_by_seed}, key=lambda c: (CASES.index(scene_of(c)), c))
+    for case in cases:
         for preset in presets:
             a, b = angles_by_seed.get((case, "box2d", preset), {}), angles_by_seed.get((case, "dem", preset), {})
             seeds = sorted(set(a) & set(b), key=int)

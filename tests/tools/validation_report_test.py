@@ -101,6 +101,23 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(table_row(self.page, "A1", "dem", "rods-paper")[12], "483")
         self.assertEqual(table_row(self.page, "A2", "dem", "rods-paper")[12], "1000")
 
+    def test_a_varied_case_stands_beside_the_shipped_one_and_rises_from_its_dry_case(self):
+        moist = [row("B2", "box2d", "rods-paper", 1, 31.6, wall="3000"), row("B2", "box2d", "rods-paper", 1, 40.0, wall="5000")]
+        moist[0]["/adhesion/force_N"] = "0.0667"
+        moist[0]["label"] += "-force_N=0.0667"
+        write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, 21.2, wall="2000")] + moist)
+        self.assertEqual(self.report().returncode, 0)
+        self.assertEqual(table_row(self.page, "B2 (force_N = 0.0667)", "box2d", "rods-paper")[4], "31.60")
+        self.assertEqual(table_row(self.page, "B2", "box2d", "rods-paper")[4], "40.00")
+        text = self.page.read_text()
+        self.assertIn("B1 -> B2 (force_N = 0.0667): 21.20 -> 31.60 deg, +10.40 deg", text)
+        self.assertIn("B1 -> B2: 21.20 -> 40.00 deg, +18.80 deg", text)
+        # The archive keeps the varied run apart, and a machine without the runs keeps its row.
+        (self.runs / "results.csv").unlink()
+        write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, 21.2, wall="2000")])
+        self.assertEqual(self.report().returncode, 0)
+        self.assertEqual(table_row(self.page, "B2 (force_N = 0.0667)", "box2d", "rods-paper")[4], "31.60")
+
 
 if __name__ == "__main__":
     unittest.main()
