@@ -392,11 +392,18 @@ def study_section(name, commands, runs, rows):
                   "incomplete study; what follows is provisional.", ""]
     if ref_name not in REFERENCES:
         return lines + ["No default is chosen: the reference has not run.", ""], None
+    # "ref" changes the protocol too, so it is no engine's default; "engref" is an engine
+    # setting like any other (against "ref"), and where it is the reference it holds by
+    # definition: on B1 with rolling resistance it is the only dem setting that does.
     ok = [r for r in rows if r["mean_abs"] is not None and r["mean_abs"] <= TOLERANCE_DEG
-          and r["setting"] not in REFERENCES and r["paired_seeds"] == len(runs[ref_name])]
+          and r["setting"] != "ref" and r["paired_seeds"] == len(runs[ref_name])]
     engine_ok = [r for r in ok if r["engine_setting"]]
-    if engine_ok:
-        best = min(engine_ok, key=lambda r: r["cost"])
+    best = min(engine_ok, key=lambda r: r["cost"]) if engine_ok else None
+    if best is not None and best["setting"] == ref_name:
+        lines.append(f"{'Provisionally, no' if missing else 'No'} cheaper engine setting is within {TOLERANCE_DEG} deg "
+                     f"of the reference: the reference itself, **{best['setting']}** ({best['overrides']}), median "
+                     f"{best['cost']:.0f} s of {best['cost_kind']} time per run, is the only one known to hold.")
+    elif best is not None:
         lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
                      f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "
                      f"{best['cost']:.0f} s of {best['cost_kind']} time per run, mean |error| "

@@ -52,7 +52,7 @@ class ReferenceTest(unittest.TestCase):
                 "rate2": {1: run(21.2, 100, SLOW, ["/tilt/rate_deg_per_s=2.0"])}}
         lines, (within, missing, ref_name) = study("B1", runs)
         self.assertEqual(ref_name, "engref")
-        self.assertEqual(set(within), {"default"})
+        self.assertEqual(set(within), {"default", "engref"})  # the reference holds by definition
         self.assertFalse(any("Protocol settings" in line for line in lines))
 
     def test_a_study_on_another_material_still_judges_its_engine_settings(self):
@@ -65,7 +65,7 @@ class ReferenceTest(unittest.TestCase):
         self.assertTrue(rows["default"]["engine_setting"])
         self.assertFalse(rows["rate2"]["engine_setting"])
         _, (within, _, _) = study("B1", runs)
-        self.assertEqual(set(within), {"default"})
+        self.assertEqual(set(within), {"default", "engref"})
 
 
 class DemUnscaledDefaultTest(unittest.TestCase):
@@ -101,6 +101,26 @@ class DemUnscaledDefaultTest(unittest.TestCase):
         self.assertIn("A1-rods-calibrated-dem (k0.001)", chosen)
         self.assertIn("A2-dem (k0.001)", chosen)
         self.assertFalse(any("paper's masses" in line for line in lines))
+
+    def test_where_only_the_engine_reference_holds_the_default_is_the_setting_it_ran(self):
+        # B1 with rolling resistance: the scene's inertia shortcut reads 0.73 deg low, so only
+        # engref (the paper's masses at stiffness x0.01) holds there. k0.001, cheaper on A1,
+        # was never run on B1, so the default across both is the setting engref ran, which is
+        # A1's default: not the cheaper one a study without B1 would choose.
+        rolling = {"stiffness_scale": 0.01, "inertia_scale": 1.0, "rolling_damping_ratio": 0.3}
+        _, a1 = study("A1-rods-calibrated-dem", {"ref": {1: run(25.6, 1700, dict(rolling, time_step_fraction=0.1))},
+                                                 "k0.001": {1: run(25.3, 150, dict(rolling, stiffness_scale=0.001))},
+                                                 "default": {1: run(25.7, 480, rolling)}})
+        b1_lines, b1 = study("B1-rods-calibrated-II-dem", {
+            "engref": {1: run(22.9, 30000, rolling, ["/engines/dem/inertia_scale=1"])},
+            "biased": {1: run(22.2, 3800, dict(rolling, inertia_scale=100.0), ["/engines/dem/allow_biased_inertia_scaling=true"])}})
+        self.assertEqual(set(b1[0]), {"engref"})
+        self.assertTrue(any("the reference itself, **engref**" in line for line in b1_lines))
+        lines = bench_report.engine_defaults({"A1-rods-calibrated-dem": a1, "B1-rods-calibrated-II-dem": b1}, {}, [])
+        chosen = next(line for line in lines if line.startswith("- dem"))
+        self.assertIn("**inertia_scale=1.0, rolling_damping_ratio=0.3, stiffness_scale=0.01**", chosen)
+        self.assertIn("A1-rods-calibrated-dem (default)", chosen)
+        self.assertIn("B1-rods-calibrated-II-dem (engref)", chosen)
 
 
 def a1_and_b1_defaults(a1_slow_angle, b1_slow_label):
