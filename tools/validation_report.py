@@ -48,7 +48,11 @@ def case_of(run):
     varied = [(p, v) for p, v in run.items() if p.startswith("/") and p != "/material" and v]
     if not varied:
         return run["scene"]
-    return run["scene"] + " (" + ", ".join(f"{p.rsplit('/', 1)[-1]} = {v.strip(chr(34))}" for p, v in varied) + ")"
+    named = (f"{pointer.rsplit('/', 1)[-1]} = {value.strip(QUOTE)}" for pointer, value in varied)
+    return run["scene"] + " (" + ", ".join(named) + ")"
+
+
+QUOTE = '"'  # a string value of a sweep parameter is JSON text, quotes and all
 
 
 def measured_groups(page):
@@ -152,9 +156,9 @@ def case_table(groups):
              "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
              "allows 1 deg either side of it (issue 7's criterion). The slip surface's deepest point is given",
              "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.",
-             "A case named with a value in brackets ran with that one scene value changed (tools/validate",
-             "--vary): B2 (force_N = 0.0667) has the paper's 0.2 N bridge force scaled by the type II rods'",
-             "thickness, a third of type I's (docs/results-session20.md).", "",
+             *(["A case named with a value in brackets ran with that one scene value changed (tools/validate",
+                "--vary; why is said beside its invocation above), beside the scene as shipped."]
+               if any(scene_of(k[0]) != k[0] for k in groups) else []), "",
              "| case | engine | preset | seeds done | mean (deg) | range (deg) | experiment (deg) | paper DEM | inside | within 1 deg | failure (slip shape; max depth per seed) | experiment's failure | median wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     angles_by_seed = {}  # (case, engine, preset) -> {seed: failure angle}

@@ -69,6 +69,7 @@ class ReportTest(unittest.TestCase):
             archived = {r["label"] for r in csv.DictReader(f)}
         self.assertEqual(archived, {"A1-dem-seed1-material=rods-paper", "A1-box2d-seed1-material=rods-paper"})
         self.assertIn("dem - box2d +1.00 deg", self.page.read_text())
+        self.assertNotIn("value in brackets", self.page.read_text())  # said only where a case is varied
 
     def test_a_measured_row_without_runs_is_not_dropped_unless_asked(self):
         write_csv(self.runs / "results.csv", [row("A1", "box2d", "rods-paper", 1, 21.0, wall="100")])
@@ -110,6 +111,7 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(table_row(self.page, "B2 (force_N = 0.0667)", "box2d", "rods-paper")[4], "31.60")
         self.assertEqual(table_row(self.page, "B2", "box2d", "rods-paper")[4], "40.00")
         text = self.page.read_text()
+        self.assertIn("value in brackets", text)
         self.assertIn("B1 -> B2 (force_N = 0.0667): 21.20 -> 31.60 deg, +10.40 deg", text)
         self.assertIn("B1 -> B2: 21.20 -> 40.00 deg, +18.80 deg", text)
         # The archive keeps the varied run apart, and a machine without the runs keeps its row.
