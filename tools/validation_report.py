@@ -48,11 +48,9 @@ def case_of(run):
     varied = [(p, v) for p, v in run.items() if p.startswith("/") and p != "/material" and v]
     if not varied:
         return run["scene"]
-    named = (f"{pointer.rsplit('/', 1)[-1]} = {value.strip(QUOTE)}" for pointer, value in varied)
+    # A string value is JSON text, quotes and all, as the material's is (main strips those too).
+    named = (pointer.rsplit("/", 1)[-1] + " = " + value.strip('"') for pointer, value in varied)
     return run["scene"] + " (" + ", ".join(named) + ")"
-
-
-QUOTE = '"'  # a string value of a sweep parameter is JSON text, quotes and all
 
 
 def measured_groups(page):
