@@ -84,35 +84,53 @@ def load_study(folder):
     return runs
 
 
-def overrides_of(runs_of_setting):
+def scene_overrides_of(commands):
+    """The overrides a study's invocations gave every run (`--set` after the settings, which
+    bench-accuracy passes to each run): the study's scene, not a setting of it."""
+    return {m for c in commands for m in re.findall(r"--set (\S+)", c.split("#", 1)[0])}
+
+
+def variant_of(commands):
+    """The name a study of a scene variant was given (`--study NAME`), or None for a study of
+    a scene as it ships (with its material at most changed)."""
+    named = [m for c in commands for m in re.findall(r"--study (\S+)", c.split("#", 1)[0])]
+    return named[-1] if named else None
+
+
+def overrides_of(runs_of_setting, scene_overrides=frozenset()):
     """The setting's overrides; for none, the engine settings its binary defaulted to, since
     a default can change (Box2D's iterations did in session 13)."""
     r = next(iter(runs_of_setting.values()))
-    overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=")]
+    overridden = [o for o in r.get("overrides", []) if not o.startswith("/packing/seed=") and o not in scene_overrides]
     overrides = ", ".join(overridden)
     ran = settings_text(settings_ran(r))
     if not overrides:
-        return f"(scene and engine defaults of its binary: {ran})" if ran else "(scene and engine defaults)"
+        # With the study's own overrides (its --set), the settings ran come from those too.
+        what = "the study's overrides and the engine defaults" if scene_overrides else "scene and engine defaults"
+        return f"({what} of its binary: {ran})" if ran else f"({what})"
     if ran and not any(o.startswith("/engines/") for o in overridden):
         # A protocol setting runs at the engine settings of its binary and scene: name them.
         return f"{overrides} (engine at its defaults then: {ran})"
     return overrides
 
 
-def is_engine_setting(runs_of_setting):
+def is_engine_setting(runs_of_setting, scene_overrides=frozenset()):
     """Only engine settings can become an engine's default: the tilt rate and the record
     interval are the protocol, the same for every engine, and stay the scene's to set.
-    A study made on another material than the scene's (`--set /material=...` on every run)
-    judges engine settings on that material: the material is the study's, not a setting."""
+    A study made on another material than the scene's (`--set /material=...` on every run),
+    or on a variant of the scene (the study's own --set), judges engine settings on that
+    material or scene: those overrides are the study's, not a setting."""
     r = next(iter(runs_of_setting.values()))
     return all(o.startswith("/engines/") for o in r.get("overrides", [])
-               if not o.startswith(("/packing/seed=", "/material=")))
+               if not o.startswith(("/packing/seed=", "/material=")) and o not in scene_overrides)
 
 
 # What a study's errors are measured against, best first: "ref", the finest value of every
 # axis at once; "engref", the finest engine setting at the scene's own protocol (tilt rate,
-# record interval), which judges engine settings alone where "ref" costs too much (B1).
-REFERENCES = ("ref", "engref")
+# record interval), which judges engine settings alone where "ref" costs too much (B1);
+# "dtref", Box2D's finest step at the default iterations and the scene's protocol, for a
+# study of the step alone (strong bonds, where halving the step moved degrees: session 22).
+REFERENCES = ("ref", "engref", "dtref")
 
 
 def reference_of(runs):
@@ -147,7 +165,7 @@ def settings_text(ran):
     return ", ".join(f"{k}={v}" for k, v in ran)
 
 
-def summarize(runs):
+def summarize(runs, scene_overrides=frozenset()):
     ref = runs.get(reference_of(runs), {})
     rows = []
     for setting, by_seed in runs.items():
@@ -161,8 +179,8 @@ def summarize(runs):
         paired_runaway = [runaway[s] - ref[s]["_runaway"] for s in runaway if s in ref and ref[s].get("_runaway") is not None]
         rows.append({
             "setting": setting,
-            "overrides": overrides_of(by_seed),
-            "engine_setting": is_engine_setting(by_seed),
+            "overrides": overrides_of(by_seed, scene_overrides),
+            "engine_setting": is_engine_setting(by_seed, scene_overrides),
             "engine_settings_ran": engine_settings_of(by_seed),
             "seeds": sorted(by_seed),
             "angles": angles,
@@ -330,6 +348,23 @@ def engine_defaults(within, kept, unreferenced):
     return lines + [""]
 
 
+def variant_choices(variants):
+    """The choice each study of a scene variant made for itself, after the engines' defaults."""
+    if not variants:
+        return []
+    lines = ["Studies of scene variants (a scene changed by `--set`, named with `--study`) choose for the "
+             "scenes they stand for, not for the engine's default:", ""]
+    for name, (ok, missing, ref_name) in sorted(variants.items()):
+        best = min(ok.values(), key=lambda r: r["cost"]) if ok else None
+        if best is None:
+            lines.append(f"- {name}: no engine setting is within {TOLERANCE_DEG} deg of its reference `{ref_name}`.")
+        else:
+            lines.append(f"- {name}: **{best['setting']}** ({best['overrides']}), the cheapest engine setting within "
+                         f"{TOLERANCE_DEG} deg of `{ref_name}` (mean |error| {best['mean_abs']:.2f} deg, "
+                         f"{best['cost']:.0f} s)" + (", provisional: runs missing." if missing else "."))
+    return lines + [""]
+
+
 def fmt(x, digits=2):
     return "" if x is None else f"{x:.{digits}f}"
 
@@ -364,6 +399,11 @@ def study_section(name, commands, runs, rows):
     """A study's section, and (once its reference has run) its engine settings within the
     tolerance, by name, with the runs still missing (None before the reference)."""
     lines = [f"## {name}", "", "Made by:", ""] + [f"    {c}" for c in commands] + [""]
+    # The study's material and engine settings held fixed leave the scene as it is; the rest change it.
+    scene = sorted(o for o in scene_overrides_of(commands) if not o.startswith(("/material=", "/engines/")))
+    if scene:
+        lines += [f"A variant of the scene, every run with {', '.join(scene)}: its choice is its own, "
+                  "for the scenes it stands for, and not part of the engine's default.", ""]
     exp = rows[0]["experiment"]
     if exp:
         lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
@@ -378,6 +418,12 @@ def study_section(name, commands, runs, rows):
         lines += [f"The reference is `engref`, {finest}: the full reference (`ref`, also at 0.5 deg/s and every "
                   "0.01 deg) has not run. The errors below judge engine settings alone; a protocol setting's "
                   "difference to it mixes both axes and is not judged.", ""]
+    elif ref_name == "dtref":
+        fine = next(iter(runs["dtref"].values())).get("engine_settings", {}).get("time_step_s")
+        lines += [f"The reference is `dtref`, Box2D's finest step{f' ({1000 * fine:g} ms)' if fine else ''} at the "
+                  "default iterations and the scene's own protocol: a study of the step alone. Within 0.5 deg of "
+                  "it is within 0.5 deg of converged only where the steps before it have stopped moving the "
+                  "angle; the table shows whether they have.", ""]
     elif ref_name not in REFERENCES:
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
@@ -427,14 +473,17 @@ def main():
     root, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
     store = out.parent / "data" / "bench"
     archive_runs(root, store)
-    studies, within = {}, {}  # within: study -> its engine settings within the tolerance
+    # within: study -> its engine settings within the tolerance; variants: the same for the
+    # studies of scene variants, which choose for themselves and not the engine's default.
+    studies, within, variants = {}, {}, {}
     lines = ["# Run time against error", "",
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
              "rewrites this page from the runs, archived with their invocations in docs/data/bench/, so a",
              "study can be finished on a later machine). Each setting runs the scene on several packing seeds; its",
              "error is the paired difference to the reference setting (`ref`, the finest value of every axis",
              "at once; where that costs more than a session, `engref`, the finest engine setting at the",
-             "scene's own tilt rate and record interval) on the same seed, so the packing's own scatter",
+             "scene's own tilt rate and record interval; for a study of Box2D's step alone, `dtref`, its",
+             "finest step) on the same seed, so the packing's own scatter",
              "(1-2 deg between seeds) cancels. Times",
              "are medians over the seeds, measured with two or more runs sharing the machine's two cores",
              "(and sometimes a build): compare them within a study, not with other pages. Cost, for the",
@@ -450,16 +499,20 @@ def main():
         runs = load_study(folder)
         if not runs:
             continue
-        studies[folder.name] = summarize(runs)
-        section, chosen = study_section(folder.name, invocations(folder), runs, studies[folder.name])
+        commands = invocations(folder)
+        studies[folder.name] = summarize(runs, scene_overrides_of(commands))
+        section, chosen = study_section(folder.name, commands, runs, studies[folder.name])
         lines += section
-        if chosen is not None:
+        if chosen is not None and variant_of(commands):
+            variants[folder.name] = chosen
+        elif chosen is not None:
             within[folder.name] = chosen
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
-    unreferenced = [n for n in studies if n not in within]
-    lines[len(header):len(header)] = engine_defaults(within, kept, unreferenced)  # the page's conclusion first
+    unreferenced = [n for n in studies if n not in within and n not in variants]
+    lines[len(header):len(header)] = (engine_defaults(within, kept, unreferenced)  # the page's conclusion first
+                                      + variant_choices(variants))
     for name, section in sorted(kept.items()):
         lines += section + [""]
         print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",

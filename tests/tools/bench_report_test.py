@@ -160,5 +160,44 @@ class DefaultChoiceTest(unittest.TestCase):
         self.assertTrue(any("no engine setting is within 0.5 deg on all of them" in line for line in lines))
 
 
+class SceneVariantTest(unittest.TestCase):
+    """A study of a scene changed by --set (bench-accuracy --study): the changes are the
+    study's, its steps are judged against Box2D's finest step, and it chooses for itself."""
+    SCENE = ["/box/length=0.25", "/adhesion/force_N=0.0667"]
+    COMMANDS = ['tools/bench-accuracy scenes/B2.json --engine box2d --seeds "1" --settings "default dt025 dtref" '
+                '--set /box/length=0.25 --set /adhesion/force_N=0.0667 --study mini-B2  # at commit abc1234']
+
+    def variant_runs(self):
+        step = lambda dt: dict(SLOW, time_step_s=dt)
+        return {"default": {1: run(51.5, 600, SLOW, self.SCENE)},
+                "dt025": {1: run(55.2, 1250, step(0.00025), [*self.SCENE, "/engines/box2d/time_step_s=0.00025"])},
+                "dtref": {1: run(55.5, 5000, step(6.25e-5), [*self.SCENE, "/engines/box2d/time_step_s=0.0000625"])}}
+
+    def test_the_invocations_name_the_scene_overrides_and_the_study(self):
+        self.assertEqual(bench_report.scene_overrides_of(self.COMMANDS), set(self.SCENE))
+        self.assertEqual(bench_report.variant_of(self.COMMANDS), "mini-B2")
+        self.assertIsNone(bench_report.variant_of(['tools/bench-accuracy scenes/A1.json --seeds "1" --settings "ref"']))
+        # A comment that quotes a --set is not an override.
+        self.assertEqual(bench_report.scene_overrides_of(["tools/bench-accuracy x  # --set /a=1"]), set())
+
+    def test_its_steps_are_engine_settings_judged_against_the_finest_step(self):
+        runs = self.variant_runs()
+        rows = {r["setting"]: r for r in bench_report.summarize(runs, bench_report.scene_overrides_of(self.COMMANDS))}
+        self.assertTrue(rows["dt025"]["engine_setting"])
+        self.assertEqual(rows["dt025"]["overrides"], "/engines/box2d/time_step_s=0.00025")
+        self.assertAlmostEqual(rows["default"]["bias"], -4.0)
+        lines, (within, missing, ref_name) = bench_report.study_section(
+            "mini-B2-box2d", self.COMMANDS, runs, sorted(rows.values(), key=lambda r: r["cost"]))
+        self.assertEqual(ref_name, "dtref")
+        self.assertEqual(set(within), {"dt025", "dtref"})  # 0.3 deg off, and the reference itself
+        self.assertTrue(any(line.startswith("A variant of the scene") for line in lines))
+        choice = bench_report.variant_choices({"mini-B2-box2d": (within, missing, ref_name)})
+        self.assertTrue(any(line.startswith("- mini-B2-box2d: **dt025**") for line in choice))
+
+    def test_without_the_study_overrides_its_steps_would_not_be_engine_settings(self):
+        rows = {r["setting"]: r for r in bench_report.summarize(self.variant_runs())}
+        self.assertFalse(rows["dt025"]["engine_setting"])
+
+
 if __name__ == "__main__":
     unittest.main()
