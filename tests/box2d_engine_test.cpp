@@ -167,5 +167,33 @@ TEST(Box2DContacts, RemovedDiscIsInactive) {
   EXPECT_EQ(e.disc_count(), 2u);
 }
 
+// Bonds above 10 weights of the lightest disc carry a caveat at any step (box2d_engine.cpp,
+// kStrongBondWeights: no step has been shown converged there): B2's 25 weights do, at the
+// 0.5 ms default as at 0.0625 ms; A2's 7.7 do not; B2 as shipped (0.2 N per rod, 75
+// weights) is named as beyond what was measured.
+TEST(Box2DCaveats, StrongBondsAreNamedWithTheMeasuredStepDependence) {
+  Box2DEngine dry(rods(), Box2DSettings{});
+  EXPECT_TRUE(dry.caveats().empty());
+  Box2DEngine a2(rods(), Box2DSettings{});
+  a2.expect_bond_to_weight(7.7);
+  EXPECT_TRUE(a2.caveats().empty());
+  Box2DEngine b2(rods(), Box2DSettings{});
+  b2.expect_bond_to_weight(25.05);
+  const std::vector<std::string> caveats = b2.caveats();
+  ASSERT_EQ(caveats.size(), 1u);
+  EXPECT_NE(caveats[0].find("bonds of 25 weights of the lightest disc (above 10) at time_step_s 0.5 ms"),
+            std::string::npos) << caveats[0];
+  EXPECT_EQ(caveats[0].find("beyond the 25 measured"), std::string::npos) << caveats[0];
+  Box2DSettings finest;
+  finest.time_step_s = 0.0000625;
+  Box2DEngine b2_finest(rods(), finest);
+  b2_finest.expect_bond_to_weight(25.05);
+  EXPECT_EQ(b2_finest.caveats().size(), 1u);
+  Box2DEngine shipped_b2(rods(), Box2DSettings{});
+  shipped_b2.expect_bond_to_weight(75.2);
+  ASSERT_EQ(shipped_b2.caveats().size(), 1u);
+  EXPECT_NE(shipped_b2.caveats()[0].find("75 weights is beyond the 25 measured"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace tiltbox

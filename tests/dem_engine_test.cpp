@@ -385,6 +385,27 @@ TEST(DemInertiaScaling, IsRefusedWithRollingResistanceUnlessAllowedAndThenACavea
   EXPECT_NE(caveats[0].find("1.62 deg"), std::string::npos) << caveats[0];
 }
 
+TEST(DemCaveats, SoftenedContactsUnderStrongBondsAreNamed) {
+  // Bonds above 10 weights of the lightest disc with contacts softened (stiffness_scale < 1)
+  // carry a caveat (dem_engine.cpp, kStrongBondWeights): B2's 25 weights at the shipped
+  // x0.01 do; A2's 7.7 do not, nor the paper's own stiffness at 25.
+  const ContactModel m = model_with_damping(0.7, 0.3);
+  const double r = 0.0008;
+  DemSettings softened;
+  softened.stiffness_scale = 0.01;
+  DemEngine a2(m, softened, r);
+  a2.expect_bond_to_weight(7.7);
+  EXPECT_TRUE(a2.caveats().empty());
+  DemEngine b2(m, softened, r);
+  b2.expect_bond_to_weight(25.05);
+  const std::vector<std::string> caveats = b2.caveats();
+  ASSERT_EQ(caveats.size(), 1u);
+  EXPECT_NE(caveats[0].find("stiffness_scale 0.01 with bonds of 25 weights"), std::string::npos) << caveats[0];
+  DemEngine paper(m, DemSettings{}, r);
+  paper.expect_bond_to_weight(25.05);
+  EXPECT_TRUE(paper.caveats().empty());
+}
+
 TEST(DemEngine, ReportsTheRollingDashpotOnlyWhereItActs) {
   // The paper's material has no rolling law: its settings (the key of its cached packings
   // and checkpoints) carry no rolling damping; a rolling material's do.

@@ -42,6 +42,17 @@ TEST(SceneLoading, ShippedCaseScenesLoad) {
   EXPECT_DOUBLE_EQ(a2.adhesion.force_N, 0.2);  // the paper's moist runs
 }
 
+// The bond in weights of the lightest disc, by hand: a 5 mm rod of aluminium (2700 kg/m^3,
+// 0.05 m long) weighs 2700 pi 0.0025^2 0.05 9.81 = 0.026003 N, so A2's 0.2 N is 7.691 of
+// them; a 1.6 mm rod weighs 2.6628e-3 N, so B2 at 0.0667 N is 25.05. Dry scenes: 0.
+TEST(SceneLoading, BondToSmallestWeightIsTheContactForceOverTheLightestRodsWeight) {
+  const std::string dir = TILTBOX_SCENES_DIR;
+  EXPECT_DOUBLE_EQ(load_and_validate(dir + "/A1.json").bond_to_smallest_weight(), 0.0);
+  EXPECT_NEAR(load_and_validate(dir + "/A2.json").bond_to_smallest_weight(), 7.691, 0.001);
+  const Scene b2 = load_scene(dir + "/B2.json", {SceneOverride::parse("/adhesion/force_N=0.0667")});
+  EXPECT_NEAR(b2.bond_to_smallest_weight(), 25.05, 0.01);
+}
+
 // The calibration fits mu_r and nothing else (issue 4): each calibrated preset is the
 // paper's rods with a rolling resistance, the type I fit larger than the type II one
 // (docs/calibration.md: 0.0545 on shear-I, 0.0157 on shear-II).

@@ -348,6 +348,30 @@ def engine_defaults(within, kept, unreferenced):
     return lines + [""]
 
 
+def last_halving(rows):
+    """For a step study: the row at twice dtref's step, all else equal, and dtref's row."""
+    by_name = {r["setting"]: r for r in rows}
+    ref = by_name.get("dtref")
+    if ref is None or not ref["engine_settings_ran"]:
+        return None, ref
+    ran = dict(ref["engine_settings_ran"])
+    for r in rows:
+        other = dict(r["engine_settings_ran"] or ())
+        if other and other.get("time_step_s") == 2 * ran.get("time_step_s", 0) and \
+                {k: v for k, v in other.items() if k != "time_step_s"} == {k: v for k, v in ran.items() if k != "time_step_s"}:
+            return r, ref
+    return None, ref
+
+
+def last_halving_text(rows):
+    coarser, ref = last_halving(rows)
+    if coarser is None or coarser["bias"] is None:
+        return ""
+    verdict = "under" if abs(coarser["bias"]) <= TOLERANCE_DEG else "more than"
+    return (f": halving the step to it from `{coarser['setting']}` moved the angle by {-coarser['bias']:+.2f} deg, "
+            f"{verdict} {TOLERANCE_DEG} deg")
+
+
 def variant_choices(variants):
     """The choice each study of a scene variant made for itself, after the engines' defaults."""
     if not variants:
@@ -358,6 +382,10 @@ def variant_choices(variants):
         best = min(ok.values(), key=lambda r: r["cost"]) if ok else None
         if best is None:
             lines.append(f"- {name}: no engine setting is within {TOLERANCE_DEG} deg of its reference `{ref_name}`.")
+        elif best["setting"] == ref_name:
+            lines.append(f"- {name}: no setting cheaper than its reference `{ref_name}` ({best['overrides']}, "
+                         f"{best['cost']:.0f} s) is within {TOLERANCE_DEG} deg of it"
+                         + (", provisional: runs missing." if missing else "."))
         else:
             lines.append(f"- {name}: **{best['setting']}** ({best['overrides']}), the cheapest engine setting within "
                          f"{TOLERANCE_DEG} deg of `{ref_name}` (mean |error| {best['mean_abs']:.2f} deg, "
@@ -405,7 +433,9 @@ def study_section(name, commands, runs, rows):
         lines += [f"A variant of the scene, every run with {', '.join(scene)}: its choice is its own, "
                   "for the scenes it stands for, and not part of the engine's default.", ""]
     exp = rows[0]["experiment"]
-    if exp:
+    if exp and scene:
+        lines += [f"Experiment: none for a variant (its scene's case: {exp[0]}-{exp[1]} deg).", ""]
+    elif exp:
         lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
     ref_name = reference_of(runs)
     if ref_name is None:
@@ -423,7 +453,7 @@ def study_section(name, commands, runs, rows):
         lines += [f"The reference is `dtref`, Box2D's finest step{f' ({1000 * fine:g} ms)' if fine else ''} at the "
                   "default iterations and the scene's own protocol: a study of the step alone. Within 0.5 deg of "
                   "it is within 0.5 deg of converged only where the steps before it have stopped moving the "
-                  "angle; the table shows whether they have.", ""]
+                  "angle" + last_halving_text(rows) + ".", ""]
     elif ref_name not in REFERENCES:
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
@@ -448,7 +478,9 @@ def study_section(name, commands, runs, rows):
     if best is not None and best["setting"] == ref_name:
         lines.append(f"{'Provisionally, no' if missing else 'No'} cheaper engine setting is within {TOLERANCE_DEG} deg "
                      f"of the reference: the reference itself, **{best['setting']}** ({best['overrides']}), median "
-                     f"{best['cost']:.0f} s of {best['cost_kind']} time per run, is the only one known to hold.")
+                     f"{best['cost']:.0f} s of {best['cost_kind']} time per run, is the only one known to hold"
+                     + (" (against itself: whether the step has converged is said above)." if ref_name == "dtref"
+                        else "."))
     elif best is not None:
         lines.append(f"{'Provisionally, the fastest' if missing else 'Fastest'} engine setting within "
                      f"{TOLERANCE_DEG} deg of the reference: **{best['setting']}** ({best['overrides']}), median "

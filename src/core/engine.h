@@ -110,6 +110,10 @@ class Engine {
   /// sentence each saying what was measured and where: result.json lists them and the run
   /// prints them. Empty when nothing in force is known to bias the answer.
   virtual std::vector<std::string> caveats() const { return {}; }
+  /// The scene's bond strength in weights of its lightest disc (Scene::bond_to_smallest_weight),
+  /// told before the run: an engine whose settings converge more slowly the stronger the
+  /// bonds names that in caveats().
+  virtual void expect_bond_to_weight(double /*weights*/) {}
   /// Model seconds that stand for one second of the scene's protocol: an engine whose
   /// dynamics it slows on purpose (the dem engine's inertia scaling with
   /// restore_time_scale) asks for the tilt to be slowed alike (TiltSpec::slowed_by).

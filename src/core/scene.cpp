@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/json_reader.h"
+#include "core/vec.h"
 
 namespace tiltbox {
 namespace {
@@ -284,6 +285,12 @@ double Scene::smallest_diameter() const {
   double d = packing.sizes.empty() ? 0.0 : packing.sizes.front().diameter;
   for (const auto& c : packing.sizes) d = std::min(d, c.diameter);
   return d;
+}
+
+double Scene::bond_to_smallest_weight() const {
+  const double r = 0.5 * smallest_diameter();
+  const double weight = material.density * kPi * r * r * rod_length * gravity;
+  return adhesion.enabled() && weight > 0.0 ? adhesion.force(0.0, r, r) / weight : 0.0;
 }
 
 std::string to_string(FailureSpec::Statistic s) {

@@ -209,6 +209,10 @@ struct Scene {
 
   double largest_diameter() const;
   double smallest_diameter() const;
+  /// The adhesion between two touching discs of the smallest size, in weights of one such
+  /// disc (0 without adhesion): how strongly the bonds dominate gravity where they matter
+  /// most. A2's 0.2 N on 5 mm rods is 7.7; B2's 0.0667 N on 1.6 mm rods is 25.
+  double bond_to_smallest_weight() const;
 };
 
 /// A command-line override of one scene value: a JSON pointer and a JSON value

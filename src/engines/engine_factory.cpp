@@ -58,7 +58,9 @@ std::unique_ptr<Engine> make_deposition_engine(const Scene& scene) {
   return std::make_unique<Box2DEngine>(contact_model(scene), Box2DSettings::for_deposition());
 }
 
-std::unique_ptr<Engine> make_engine(const std::string& name, const Scene& scene) {
+namespace {
+
+std::unique_ptr<Engine> construct_engine(const std::string& name, const Scene& scene) {
   if (name == "box2d") {
     return std::make_unique<Box2DEngine>(contact_model(scene), read_settings<Box2DSettings>(scene, "box2d"));
   }
@@ -69,6 +71,16 @@ std::unique_ptr<Engine> make_engine(const std::string& name, const Scene& scene)
     } catch (const std::invalid_argument& e) {
       throw InputError(scene.file, "/engines/dem", e.what());
     }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::unique_ptr<Engine> make_engine(const std::string& name, const Scene& scene) {
+  if (auto engine = construct_engine(name, scene)) {
+    engine->expect_bond_to_weight(scene.bond_to_smallest_weight());  // for its caveats
+    return engine;
   }
   std::string list;
   for (const auto& n : engine_names()) list += (list.empty() ? "" : ", ") + n;

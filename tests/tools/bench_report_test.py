@@ -194,6 +194,18 @@ class SceneVariantTest(unittest.TestCase):
         choice = bench_report.variant_choices({"mini-B2-box2d": (within, missing, ref_name)})
         self.assertTrue(any(line.startswith("- mini-B2-box2d: **dt025**") for line in choice))
 
+    def test_the_last_halving_of_the_step_says_whether_the_reference_has_converged(self):
+        runs = self.variant_runs()
+        runs["dt0125"] = {1: run(54.7, 2500, dict(SLOW, time_step_s=0.000125),
+                                 [*self.SCENE, "/engines/box2d/time_step_s=0.000125"])}
+        rows = bench_report.summarize(runs, set(self.SCENE))
+        coarser, ref = bench_report.last_halving(rows)
+        self.assertEqual(coarser["setting"], "dt0125")
+        self.assertIn("moved the angle by +0.80 deg, more than 0.5 deg", bench_report.last_halving_text(rows))
+        lines, _ = bench_report.study_section("mini-B2-box2d", self.COMMANDS, runs, rows)
+        self.assertTrue(any("more than 0.5 deg" in line for line in lines))
+        self.assertTrue(any(line.startswith("Experiment: none for a variant") for line in lines))
+
     def test_without_the_study_overrides_its_steps_would_not_be_engine_settings(self):
         rows = {r["setting"]: r for r in bench_report.summarize(self.variant_runs())}
         self.assertFalse(rows["dt025"]["engine_setting"])

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <utility>
 #include <vector>
 #include <stdexcept>
@@ -44,6 +45,14 @@ struct PrivateMember {
 };
 template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
 
+// Bonds of more than this many weights of the lightest disc make Box2D's angle depend on
+// its step well below the 0.5 ms default, which was chosen on A1, A2 (7.7 weights: 0.35 deg
+// from its reference) and B1. At B2's 25 every halving down to 0.0625 ms raised the angle
+// (docs/benchmarks.md, study mini-B2-P0.0667-box2d; docs/results-session23.md).
+constexpr double kStrongBondWeights = 10.0;
+// The strongest bond whose step dependence has been measured (B2 at 0.0667 N per rod).
+constexpr double kMeasuredBondWeights = 25.1;
+
 }  // namespace
 
 Box2DSettings Box2DSettings::read(JsonReader& r) {
@@ -81,6 +90,21 @@ Box2DEngine::Box2DEngine(const ContactModel& model, const Box2DSettings& setting
   b2BodyDef def;
   def.type = b2_staticBody;
   static_body_ = world_->CreateBody(&def);
+}
+
+std::vector<std::string> Box2DEngine::caveats() const {
+  if (bond_to_weight_ <= kStrongBondWeights) return {};
+  const long weights = std::lround(bond_to_weight_);
+  std::ostringstream text;
+  text << "bonds of " << weights << " weights of the lightest disc (above " << kStrongBondWeights
+       << ") at time_step_s " << settings_.time_step_s * 1000.0
+       << " ms: Box2D's angle rises as its step falls there and has not been shown to converge. With bonds of "
+          "25 weights B2 read 1.00 deg higher at 0.25 ms than at 0.5 ms, and a B2 at 0.31 scale, whose strength is "
+          "mostly its bonds, read 52.18, 55.24, 56.04 and 56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms "
+          "(docs/benchmarks.md, study mini-B2-P0.0667-box2d)";
+  if (bond_to_weight_ > kMeasuredBondWeights) text << "; " << weights << " weights is beyond the 25 measured";
+  text << ". Measure the step on the case: tools/bench-accuracy SCENE --settings \"default dt025 dt0125 dtref\"";
+  return {text.str()};
 }
 
 Box2DEngine::~Box2DEngine() {

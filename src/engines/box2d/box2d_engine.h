@@ -16,6 +16,7 @@
 // Rolling resistance, when the material has it, is a friction joint per contact
 // (rolling_joints.h).
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <box2d/b2_math.h>
@@ -73,6 +74,9 @@ class Box2DEngine final : public Engine {
   void set_body_force(int id, const Vec2& force) override;
   void set_body_velocity(int id, std::optional<Vec2> velocity) override;
   void set_adhesion(const AdhesionLaw& law) override { adhesion_ = law; }
+  void expect_bond_to_weight(double weights) override { bond_to_weight_ = weights; }
+  /// A step too coarse for the scene's bonds (expect_bond_to_weight).
+  std::vector<std::string> caveats() const override;
 
   void step() override;
   std::uint64_t steps_taken() const override { return steps_; }
@@ -150,6 +154,7 @@ class Box2DEngine final : public Engine {
   RollingJoints rolling_;
   std::vector<BodyForce> body_forces_;
   AdhesionLaw adhesion_;
+  double bond_to_weight_ = 0.0;  ///< expect_bond_to_weight
   std::vector<int> cell_head_, cell_next_;  ///< adhesion cell search (range > 0 only)
   std::vector<Vec2> cell_centre_;           ///< its disc centres, kept to spare an allocation per step
   std::uint64_t steps_ = 0;

@@ -66,7 +66,10 @@ class DemEngine final : public Engine {
   std::string name() const override { return "dem"; }
   nlohmann::json settings() const override;
   double time_step() const override { return dt_; }
+  /// Inertia scaling with rolling resistance, and softened contacts under strong bonds
+  /// (expect_bond_to_weight), each with what was measured.
   std::vector<std::string> caveats() const override;
+  void expect_bond_to_weight(double weights) override { bond_to_weight_ = weights; }
   double time_dilation() const override;
   double critical_time_step() const { return dt_critical_; }
   const dem::ContactLaw& law() const { return law_; }
@@ -152,6 +155,7 @@ class DemEngine final : public Engine {
   double smallest_radius_ = 0.0;
   double skin_ = 0.0;
   AdhesionLaw adhesion_;
+  double bond_to_weight_ = 0.0;  ///< expect_bond_to_weight
   double list_reach_ = 0.0;  ///< gap up to which pairs enter the Verlet list: skin + adhesion range
   Vec2 gravity_accel_ = Vec2::Zero();  ///< g / inertia_scale: the weight's acceleration of a scaled mass
   std::optional<double> preparation_friction_;  ///< set while a packing is prepared
