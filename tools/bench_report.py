@@ -349,22 +349,17 @@ def engine_defaults(within, kept, unreferenced):
 
 
 def last_halving(rows):
-    """For a step study: the row at twice dtref's step, all else equal, and dtref's row."""
-    by_name = {r["setting"]: r for r in rows}
-    ref = by_name.get("dtref")
-    if ref is None or not ref["engine_settings_ran"]:
-        return None, ref
-    ran = dict(ref["engine_settings_ran"])
-    for r in rows:
-        other = dict(r["engine_settings_ran"] or ())
-        if other and other.get("time_step_s") == 2 * ran.get("time_step_s", 0) and \
-                {k: v for k, v in other.items() if k != "time_step_s"} == {k: v for k, v in ran.items() if k != "time_step_s"}:
-            return r, ref
-    return None, ref
+    """For a step study: the row at twice dtref's step with every other setting the same."""
+    ref = next((r for r in rows if r["setting"] == "dtref" and r["engine_settings_ran"]), None)
+    if ref is None:
+        return None
+    fine = dict(ref["engine_settings_ran"])
+    coarse = dict(fine, time_step_s=2 * fine.get("time_step_s", 0))
+    return next((r for r in rows if dict(r["engine_settings_ran"] or ()) == coarse), None)
 
 
 def last_halving_text(rows):
-    coarser, ref = last_halving(rows)
+    coarser = last_halving(rows)
     if coarser is None or coarser["bias"] is None:
         return ""
     verdict = "under" if abs(coarser["bias"]) <= TOLERANCE_DEG else "more than"

@@ -22,6 +22,12 @@ namespace tiltbox {
 
 class JsonReader;
 
+/// Bonds of more than this many weights of the lightest disc (Scene::bond_to_smallest_weight)
+/// are strong: there the engines' shortcuts that hold on A1, A2 (7.7 weights) and B1 have not
+/// been shown to converge (Box2D's step, the dem engine's softened contacts; at B2's 25 both
+/// moved the angle by degrees: docs/results-session23.md), and runs say so in their caveats.
+inline constexpr double kStrongBondWeights = 10.0;
+
 struct AdhesionLaw {
   enum class Model { None, Constant, Toroidal, Willett };
   Model model = Model::None;

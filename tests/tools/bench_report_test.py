@@ -199,7 +199,7 @@ class SceneVariantTest(unittest.TestCase):
         runs["dt0125"] = {1: run(54.7, 2500, dict(SLOW, time_step_s=0.000125),
                                  [*self.SCENE, "/engines/box2d/time_step_s=0.000125"])}
         rows = bench_report.summarize(runs, set(self.SCENE))
-        coarser, ref = bench_report.last_halving(rows)
+        coarser = bench_report.last_halving(rows)
         self.assertEqual(coarser["setting"], "dt0125")
         self.assertIn("moved the angle by +0.80 deg, more than 0.5 deg", bench_report.last_halving_text(rows))
         lines, _ = bench_report.study_section("mini-B2-box2d", self.COMMANDS, runs, rows)

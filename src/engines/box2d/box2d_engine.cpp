@@ -45,11 +45,10 @@ struct PrivateMember {
 };
 template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
 
-// Bonds of more than this many weights of the lightest disc make Box2D's angle depend on
-// its step well below the 0.5 ms default, which was chosen on A1, A2 (7.7 weights: 0.35 deg
-// from its reference) and B1. At B2's 25 every halving down to 0.0625 ms raised the angle
-// (docs/benchmarks.md, study mini-B2-P0.0667-box2d; docs/results-session23.md).
-constexpr double kStrongBondWeights = 10.0;
+// Above kStrongBondWeights (core/adhesion.h) Box2D's angle depends on its step well below the
+// 0.5 ms default, which was chosen on A1, A2 (7.7 weights: 0.35 deg from its reference) and
+// B1. At B2's 25 every halving down to 0.0625 ms raised the angle (docs/benchmarks.md, study
+// mini-B2-P0.0667-box2d; docs/results-session23.md).
 // The strongest bond whose step dependence has been measured (B2 at 0.0667 N per rod).
 constexpr double kMeasuredBondWeights = 25.1;
 

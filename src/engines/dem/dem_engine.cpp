@@ -51,14 +51,13 @@ std::string inertia_rolling_bias(double inertia_scale, double mu_r) {
          "inertia_scale 1; the scaling is validated only without rolling resistance (docs/dem-engine.md)";
 }
 
-// Bonds of more than this many weights of the lightest disc make the angle depend on the
-// contact stiffness: the shipped x0.01 was chosen on A1, A2 (7.7 weights) and B1, and at B2's
-// 25 weights softer contacts read degrees lower (docs/results-session23.md).
-constexpr double kStrongBondWeights = 10.0;
-
+// Above kStrongBondWeights (core/adhesion.h) the angle depends on the contact stiffness: the
+// shipped x0.01 was chosen on A1, A2 (7.7 weights) and B1, and at B2's 25 weights softer
+// contacts read degrees lower (docs/results-session23.md).
 std::string softened_strong_bond_bias(double stiffness_scale, double weights) {
   return "stiffness_scale " + format_number(stiffness_scale) + " with bonds of " + format_number(std::round(weights)) +
-         " weights of the lightest disc (above 10): on a B2 at 0.31 scale with bonds of 25 weights the angle read "
+         " weights of the lightest disc (above " + format_number(kStrongBondWeights) +
+         "): on a B2 at 0.31 scale with bonds of 25 weights the angle read "
          "54.60, 57.80 and 60.76 deg at stiffness_scale 0.001, 0.003 and 0.01, about 3 deg higher "
          "for each tripling, so it has not converged in the stiffness there (docs/results-session23.md)";
 }
