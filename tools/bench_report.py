@@ -367,13 +367,21 @@ def last_halving_text(rows):
             f"{verdict} {TOLERANCE_DEG} deg")
 
 
-def variant_choices(variants):
-    """The choice each study of a scene variant made for itself, after the engines' defaults."""
-    if not variants:
+def variant_choices(variants, unreferenced=()):
+    """The choice each study of a scene variant made for itself, after the engines' defaults;
+    a variant whose reference has not run is named there too, with no choice."""
+    if not variants and not unreferenced:
         return []
     lines = ["Studies of scene variants (a scene changed by `--set`, named with `--study`) choose for the "
              "scenes they stand for, not for the engine's default:", ""]
-    for name, (ok, missing, ref_name) in sorted(variants.items()):
+    chosen = {name: ("chose", v) for name, v in variants.items()}
+    chosen.update({name: ("unreferenced", None) for name in unreferenced})
+    for name, (kind, choice) in sorted(chosen.items()):
+        if kind == "unreferenced":
+            lines.append(f"- {name}: its reference has not run, so it chooses nothing yet; its section gives the angle "
+                         "each setting read and, where `default` has run, how far each moved from it.")
+            continue
+        ok, missing, ref_name = choice
         best = min(ok.values(), key=lambda r: r["cost"]) if ok else None
         if best is None:
             lines.append(f"- {name}: no engine setting is within {TOLERANCE_DEG} deg of its reference `{ref_name}`.")
@@ -503,6 +511,7 @@ def main():
     # within: study -> its engine settings within the tolerance; variants: the same for the
     # studies of scene variants, which choose for themselves and not the engine's default.
     studies, within, variants = {}, {}, {}
+    variant_names = set()  # studies of a scene changed by --set, chosen or not
     lines = ["# Run time against error", "",
              "Made by `tools/bench-accuracy` (one command per study, below; `tools/bench-accuracy --report-only`",
              "rewrites this page from the runs, archived with their invocations in docs/data/bench/, so a",
@@ -530,6 +539,8 @@ def main():
         studies[folder.name] = summarize(runs, scene_overrides_of(commands))
         section, chosen = study_section(folder.name, commands, runs, studies[folder.name])
         lines += section
+        if variant_of(commands):
+            variant_names.add(folder.name)
         if chosen is not None and variant_of(commands):
             variants[folder.name] = chosen
         elif chosen is not None:
@@ -537,9 +548,10 @@ def main():
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
-    unreferenced = [n for n in studies if n not in within and n not in variants]
+    unreferenced = [n for n in studies if n not in within and n not in variants and n not in variant_names]
+    unreferenced_variants = [n for n in studies if n in variant_names and n not in variants]
     lines[len(header):len(header)] = (engine_defaults(within, kept, unreferenced)  # the page's conclusion first
-                                      + variant_choices(variants))
+                                      + variant_choices(variants, unreferenced_variants))
     for name, section in sorted(kept.items()):
         lines += section + [""]
         print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",

@@ -206,6 +206,14 @@ class SceneVariantTest(unittest.TestCase):
         self.assertTrue(any("more than 0.5 deg" in line for line in lines))
         self.assertTrue(any(line.startswith("Experiment: none for a variant") for line in lines))
 
+    def test_a_variant_whose_reference_has_not_run_is_listed_with_the_variants_choosing_nothing(self):
+        choice = bench_report.variant_choices({}, ["mini-B2-rup-box2d"])
+        self.assertEqual(choice[0].split(" (")[0], "Studies of scene variants")
+        self.assertTrue(any(line.startswith("- mini-B2-rup-box2d: its reference has not run, so it chooses nothing")
+                            for line in choice))
+        self.assertFalse(any("**" in line for line in choice))
+        self.assertEqual(bench_report.variant_choices({}, []), [])
+
     def test_without_the_study_overrides_its_steps_would_not_be_engine_settings(self):
         rows = {r["setting"]: r for r in bench_report.summarize(self.variant_runs())}
         self.assertFalse(rows["dt025"]["engine_setting"])
