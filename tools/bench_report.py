@@ -374,14 +374,12 @@ def variant_choices(variants, unreferenced=()):
         return []
     lines = ["Studies of scene variants (a scene changed by `--set`, named with `--study`) choose for the "
              "scenes they stand for, not for the engine's default:", ""]
-    chosen = {name: ("chose", v) for name, v in variants.items()}
-    chosen.update({name: ("unreferenced", None) for name in unreferenced})
-    for name, (kind, choice) in sorted(chosen.items()):
-        if kind == "unreferenced":
+    for name in sorted(set(variants) | set(unreferenced)):
+        if name not in variants:
             lines.append(f"- {name}: its reference has not run, so it chooses nothing yet; its section gives the angle "
                          "each setting read and, where `default` has run, how far each moved from it.")
             continue
-        ok, missing, ref_name = choice
+        ok, missing, ref_name = variants[name]
         best = min(ok.values(), key=lambda r: r["cost"]) if ok else None
         if best is None:
             lines.append(f"- {name}: no engine setting is within {TOLERANCE_DEG} deg of its reference `{ref_name}`.")
@@ -539,17 +537,16 @@ def main():
         studies[folder.name] = summarize(runs, scene_overrides_of(commands))
         section, chosen = study_section(folder.name, commands, runs, studies[folder.name])
         lines += section
-        if variant_of(commands):
+        is_variant = variant_of(commands) is not None
+        if is_variant:
             variant_names.add(folder.name)
-        if chosen is not None and variant_of(commands):
-            variants[folder.name] = chosen
-        elif chosen is not None:
-            within[folder.name] = chosen
+        if chosen is not None:
+            (variants if is_variant else within)[folder.name] = chosen
     if not studies:  # the runs are not in git: never overwrite a committed page with an empty one
         sys.exit(f"bench_report: no finished study under {root} or {store}; {out} left as it is")
     kept = {n: sec for n, sec in previous_sections(out).items() if n not in studies}
-    unreferenced = [n for n in studies if n not in within and n not in variants and n not in variant_names]
-    unreferenced_variants = [n for n in studies if n in variant_names and n not in variants]
+    unreferenced = [n for n in studies if n not in within and n not in variant_names]
+    unreferenced_variants = sorted(variant_names - set(variants))
     lines[len(header):len(header)] = (engine_defaults(within, kept, unreferenced)  # the page's conclusion first
                                       + variant_choices(variants, unreferenced_variants))
     for name, section in sorted(kept.items()):

@@ -48,7 +48,8 @@ template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
 // Above kStrongBondWeights (core/adhesion.h) Box2D's angle depends on its step well below the
 // 0.5 ms default, which was chosen on A1, A2 (7.7 weights: 0.35 deg from its reference) and
 // B1. At B2's 25 every halving down to 0.0625 ms raised the angle (docs/benchmarks.md, study
-// mini-B2-P0.0667-box2d; docs/results-session23.md).
+// mini-B2-P0.0667-box2d; docs/results-session23.md), and bridges spanning 0.01 mm gaps made
+// the first halving's rise larger, not smaller (docs/results-session24.md).
 // The strongest bond whose step dependence has been measured (B2 at 0.0667 N per rod).
 constexpr double kMeasuredBondWeights = 25.1;
 
@@ -100,7 +101,8 @@ std::vector<std::string> Box2DEngine::caveats() const {
        << " ms: Box2D's angle rises as its step falls there and has not been shown to converge. With bonds of "
           "25 weights B2 read 1.00 deg higher at 0.25 ms than at 0.5 ms, and a B2 at 0.31 scale, whose strength is "
           "mostly its bonds, read 52.18, 55.24, 56.04 and 56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms "
-          "(docs/benchmarks.md, study mini-B2-P0.0667-box2d)";
+          "(docs/benchmarks.md, study mini-B2-P0.0667-box2d); a rupture distance of 0.01 mm does not cure it "
+          "(52.58 and 58.04 deg at 0.5 and 0.25 ms, study mini-B2-P0.0667-rup0.01mm-box2d)";
   if (bond_to_weight_ > kMeasuredBondWeights) text << "; " << weights << " weights is beyond the 25 measured";
   text << ". Measure the step on the case: tools/bench-accuracy SCENE --settings \"default dt025 dt0125 dtref\"";
   return {text.str()};
