@@ -185,6 +185,7 @@ TEST(Box2DCaveats, StrongBondsAreNamedWithTheMeasuredStepDependence) {
             std::string::npos) << caveats[0];
   EXPECT_EQ(caveats[0].find("beyond the 25 measured"), std::string::npos) << caveats[0];
   EXPECT_NE(caveats[0].find("rupture distance of 0.01 mm does not cure it"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("60.17 deg at 0.5, 0.25 and 0.125 ms"), std::string::npos) << caveats[0];
   Box2DSettings finest;
   finest.time_step_s = 0.0000625;
   Box2DEngine b2_finest(rods(), finest);

@@ -401,7 +401,7 @@ TEST(DemCaveats, SoftenedContactsUnderStrongBondsAreNamed) {
   const std::vector<std::string> caveats = b2.caveats();
   ASSERT_EQ(caveats.size(), 1u);
   EXPECT_NE(caveats[0].find("stiffness_scale 0.01 with bonds of 25 weights"), std::string::npos) << caveats[0];
-  EXPECT_NE(caveats[0].find("59.07, 61.26 and 62.52 deg"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("59.07, 61.26, 62.52 and 63.06 deg"), std::string::npos) << caveats[0];
   DemEngine paper(m, DemSettings{}, r);
   paper.expect_bond_to_weight(25.05);
   EXPECT_TRUE(paper.caveats().empty());

@@ -55,15 +55,16 @@ std::string inertia_rolling_bias(double inertia_scale, double mu_r) {
 // shipped x0.01 was chosen on A1, A2 (7.7 weights) and B1, and at B2's 25 weights softer
 // contacts read degrees lower (docs/results-session23.md), touching only or with bridges across
 // 0.01 mm gaps, and at either tilt rate: the strength itself depends on the stiffness
-// (docs/results-session24.md).
+// (docs/results-session24.md); with the bridges it levels off by x0.03 (docs/results-session25.md).
 std::string softened_strong_bond_bias(double stiffness_scale, double weights) {
   return "stiffness_scale " + format_number(stiffness_scale) + " with bonds of " + format_number(std::round(weights)) +
          " weights of the lightest disc (above " + format_number(kStrongBondWeights) +
          "): on a B2 at 0.31 scale with bonds of 25 weights the angle read "
          "54.60, 57.80 and 60.76 deg at stiffness_scale 0.001, 0.003 and 0.01, about 3 deg higher "
          "for each tripling, so it has not converged in the stiffness there (docs/results-session23.md); with "
-         "bridges spanning gaps of 0.01 mm it read 59.07, 61.26 and 62.52 deg, the rise shrinking but not yet "
-         "within 0.5 deg (docs/results-session24.md)";
+         "bridges spanning gaps of 0.01 mm it read 59.07, 61.26, 62.52 and 63.06 deg at 0.001, 0.003, 0.01 and "
+         "0.03, each tripling adding less (+2.19, +1.26, +0.54 deg), so the shipped 0.01 reads 0.54 deg below 0.03 "
+         "there (docs/results-session24.md, docs/results-session25.md)";
 }
 
 }  // namespace
