@@ -55,7 +55,8 @@ std::string inertia_rolling_bias(double inertia_scale, double mu_r) {
 // shipped x0.01 was chosen on A1, A2 (7.7 weights) and B1, and at B2's 25 weights softer
 // contacts read degrees lower (docs/results-session23.md), touching only or with bridges across
 // 0.01 mm gaps, and at either tilt rate: the strength itself depends on the stiffness
-// (docs/results-session24.md); with the bridges it levels off by x0.03 (docs/results-session25.md).
+// (docs/results-session24.md); with the bridges each tripling adds less, +0.54 deg from x0.01
+// to x0.03 (docs/results-session25.md).
 std::string softened_strong_bond_bias(double stiffness_scale, double weights) {
   return "stiffness_scale " + format_number(stiffness_scale) + " with bonds of " + format_number(std::round(weights)) +
          " weights of the lightest disc (above " + format_number(kStrongBondWeights) +
