@@ -2,11 +2,12 @@
 """Failure angle against the slope's compliance before failure, both engines.
 
 Session 25. For every finished run of the 0.31-scale B2 studies with bridges
-(runs/bench/mini-B2-P0.0667-rup*), reads the failure angle and, from series.csv, the
+(runs/bench/mini-B2-P0.0667-rup*, every seed), reads the failure angle and, from series.csv, the
 watched surface rods' mean displacement when the slope passes 50 deg: well before any
 of them fails, so it measures how far the intact assembly has yielded, elastically (dem)
 or by the solver's creep (Box2D). Writes compliance.csv and compliance.png beside this
-script. Run from the repository root: /usr/bin/python3 docs/data/session25/compliance.py
+script: seed 1's runs joined by lines per engine and bridge, other seeds as crosses.
+Run from the repository root: /usr/bin/python3 docs/data/session25/compliance.py
 """
 import csv
 import json
@@ -30,7 +31,7 @@ def displacement_at(series, slope_deg):
 
 
 rows = []
-for result_path in sorted(pathlib.Path("runs/bench").glob("mini-B2-P0.0667-rup*-*/*/seed1/result.json")):
+for result_path in sorted(pathlib.Path("runs/bench").glob("mini-B2-P0.0667-rup*-*/*/seed*/result.json")):
     result = json.loads(result_path.read_text())
     if result.get("status") != "completed":
         continue
@@ -40,6 +41,7 @@ for result_path in sorted(pathlib.Path("runs/bench").glob("mini-B2-P0.0667-rup*-
     rows.append({
         "study": study,
         "setting": result_path.parts[3],
+        "seed": int(result_path.parts[4].removeprefix("seed")),
         "engine": result["engine"],
         "rupture_distance_m": result["adhesion"]["rupture_distance_m"],
         "failure_angle_deg": round(result["failure_angle_deg"], 2),
@@ -58,7 +60,8 @@ style = {"box2d": ("o", "tab:blue"), "dem": ("s", "tab:red")}
 for engine in ("box2d", "dem"):
     for gap, fill in ((1e-5, True), (1e-4, False)):
         pts = sorted((r["displacement_at_50deg_m"] * 1e3, r["failure_angle_deg"], r["setting"])
-                     for r in rows if r["engine"] == engine and abs(r["rupture_distance_m"] - gap) < 1e-9)
+                     for r in rows if r["engine"] == engine and r["seed"] == 1
+                     and abs(r["rupture_distance_m"] - gap) < 1e-9)
         if not pts:
             continue
         marker, colour = style[engine]
@@ -68,10 +71,16 @@ for engine in ("box2d", "dem"):
         for x, y, setting in pts:  # Box2D's labels above its points, the dem engine's below
             ax.annotate(setting, (x, y), textcoords="offset points",
                         xytext=(4, 5) if engine == "box2d" else (4, -11), fontsize=7)
+others = [r for r in rows if r["seed"] != 1]
+for r in others:
+    ax.plot(r["displacement_at_50deg_m"] * 1e3, r["failure_angle_deg"], marker="x", markersize=8,
+            color=style[r["engine"]][1], linestyle="none")
+    ax.annotate(f'{r["setting"]}, seed {r["seed"]}', (r["displacement_at_50deg_m"] * 1e3, r["failure_angle_deg"]),
+                textcoords="offset points", xytext=(4, 5), fontsize=7, color=style[r["engine"]][1])
 ax.set_xscale("log")
 ax.set_xlabel("watched surface rods' mean displacement at a 50 deg slope (mm)")
 ax.set_ylabel("failure angle (deg)")
-ax.set_title("0.31-scale B2, 25 weights per bond, seed 1, rods-paper")
+ax.set_title("0.31-scale B2, 25 weights per bond, rods-paper (lines: seed 1)")
 ax.grid(True, which="both", alpha=0.3)
 ax.legend(fontsize=8)
 fig.tight_layout()
