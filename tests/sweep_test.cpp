@@ -1,9 +1,10 @@
 // `tiltbox sweep` (src/app/sweep_command.h): the expansion of a sweep file, its refusal of
-// bad files (exit code 2), the cluster scripts, and a sweep killed mid-way that resumes
-// without redoing or losing a finished run.
+// bad files (exit code 2), the cluster scripts, the row of a run that never fails, and a
+// sweep killed mid-way that resumes without redoing or losing a finished run.
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -99,6 +100,37 @@ TEST(Sweep, BadSweepFilesExitWithCode2) {
   EXPECT_TRUE(refused(j));
   test::write_text(dir.file("bad.json"), "{ not json");
   EXPECT_EQ(run_cli("sweep " + dir.file("bad.json")), 2);
+}
+
+// A run that reaches the box's limit without failing has no failure angle; its table row
+// gives the slope it held to (the initial slope plus the box's limit), a lower bound.
+TEST(Sweep, ARunThatNeverFailsReportsTheSlopeItHeldTo) {
+  test::TempDir dir("sweep-held");
+  nlohmann::json scene = test::small_scene();
+  scene["tilt"]["max_box_angle_deg"] = 1.0;  // far below the wedge's failure angle (about 20 deg)
+  test::write_scene(dir, scene);
+  const std::string out = dir.file("out");
+  nlohmann::json sweep = sweep_of(out, 1);
+  sweep["seeds"] = {1};
+  sweep["parameters"][0]["values"] = {6.0};
+  test::write_text(dir.file("sweep.json"), sweep.dump());
+  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
+
+  const nlohmann::json result = nlohmann::json::parse(read_text(out + "/small-box2d-seed1-rate_deg_per_s=6.0/result.json"));
+  ASSERT_EQ(result["status"], "completed");
+  ASSERT_TRUE(result["failure_angle_deg"].is_null());
+  const double held = result["initial_slope_deg"].get<double>() + 1.0;
+
+  std::istringstream csv(read_text(out + "/results.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  ASSERT_EQ(header.substr(header.rfind(',') + 1), "held_to_slope_deg");
+  EXPECT_NE(row.find(",completed,,"), std::string::npos) << row;  // no failure angle
+  EXPECT_NEAR(std::stod(row.substr(row.rfind(',') + 1)), held, 1e-9) << row;
+  char text[32];
+  std::snprintf(text, sizeof text, "none by %.2f", held);
+  EXPECT_NE(read_text(out + "/results.md").find(text), std::string::npos) << read_text(out + "/results.md");
 }
 
 TEST(Sweep, AKilledSweepResumesWithoutRedoingOrLosingFinishedRuns) {

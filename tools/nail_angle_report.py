@@ -88,6 +88,10 @@ def main():
     best = max(means, key=means.get)
     lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg"
               + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "") + ")."]
+    if max(len(v) for v in by_angle.values()) < 2:
+        # One packing per angle: the curve cannot tell the nails' effect from the packing's scatter.
+        lines.append("One packing seed per angle: this sweep does not measure the scatter between packings, so a "
+                     "difference between angles smaller than that scatter is not resolved.")
     if sigma3 is not None:
         lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure "
                      f"(from {args.stress}): the optimum is {best - sigma3:+.1f} deg from it.")

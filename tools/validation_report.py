@@ -154,6 +154,8 @@ def case_table(groups):
              "stiffness x0.01. \"inside\" compares the mean with the experiment range, and \"within 1 deg\"",
              "allows 1 deg either side of it (issue 7's criterion). The slip surface's deepest point is given",
              "per seed (seed: depth), since one seed's deep late slide would hide the others' in a maximum.",
+             "A seed that reached the box's limit unfailed counts as done and gives the slope it held to,",
+             "a lower bound; the mean and range are over the seeds that failed.",
              *(["A case named with a value in brackets ran with that one scene value changed (tools/validate",
                 "--vary; why is said beside its invocation above), beside the scene as shipped."]
                if any(scene_of(k[0]) != k[0] for k in groups) else []), "",
@@ -165,21 +167,28 @@ def case_table(groups):
             case = key[0]
             g = groups[key]
             done = [r for r in g if r["status"] == "completed" and r["failure_angle_deg"]]
+            # A run that reached the box's limit unfailed: the slope it held to bounds its angle from below.
+            held_runs = [r for r in g if r["status"] == "completed" and not r["failure_angle_deg"] and r.get("held_to_slope_deg")]
+            held = sorted((int(r["seed"]), float(r["held_to_slope_deg"])) for r in held_runs)
             angles = [float(r["failure_angle_deg"]) for r in done]
             exp = (float(g[0]["experiment_low_deg"]), float(g[0]["experiment_high_deg"])) if g[0]["experiment_low_deg"] else None
             mean = statistics.mean(angles) if angles else None
             angles_by_seed[key] = {r["seed"]: float(r["failure_angle_deg"]) for r in done}
             inside = "" if mean is None or exp is None else ("yes" if exp[0] <= mean <= exp[1] else "no")
             near = "" if mean is None or exp is None else ("yes" if exp[0] - 1 <= mean <= exp[1] + 1 else "no")
+            if mean is None and exp is not None and held and min(h for _, h in held) > exp[1] + 1:
+                inside = near = "no"  # every seed held past the range: its angles lie above it
+            unfailed = ("no failure by " + ", ".join(f"{h:.2f} deg (seed {s})" for s, h in held)) if held else ""
             shapes = sorted({r["slip_shape"] for r in done if r["slip_shape"]})
             depths = "; ".join(f"{r['seed']}: {100 * float(r['slip_max_depth_m']):.1f}"
                                for r in sorted(done, key=lambda r: int(r["seed"])) if r["slip_max_depth_m"])
-            walls = [w for w in map(wall_time, done) if w is not None]
+            walls = [w for w in map(wall_time, done + held_runs) if w is not None]
             lines.append(
-                f"| {case} | {key[1]} | {key[2]} | {len(done)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
+                f"| {case} | {key[1]} | {key[2]} | {len(done) + len(held)}/{len(g)} | {'' if mean is None else f'{mean:.2f}'} | "
                 f"{'' if not angles else f'{min(angles):.2f}-{max(angles):.2f}'} | "
                 f"{'' if exp is None else f'{exp[0]:g}-{exp[1]:g}'} | {PAPER_DEM.get(scene, '')} | {inside} | {near} | "
-                f"{', '.join(shapes)}{f'; {depths} cm' if depths else ''} | {EXPERIMENT_FAILURE[scene]} | "
+                f"{'; '.join(x for x in (', '.join(shapes) + (f'; {depths} cm' if depths else ''), unfailed) if x)} | "
+                f"{EXPERIMENT_FAILURE[scene]} | "
                 f"{'' if not walls else f'{statistics.median(walls):.0f}'} |")
     return lines, angles_by_seed
 

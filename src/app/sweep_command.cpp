@@ -258,6 +258,25 @@ std::string angle_text(const nlohmann::json& v) {
   return buf;
 }
 
+// The slope a completed run held to without failing (it reached the box's limit, or its
+// hold angle): a lower bound on its failure angle, which a blank cell would hide. Null for a
+// run that failed or did not finish.
+nlohmann::json held_to_slope_deg(const Outcome& o) {
+  const nlohmann::json& r = o.result;
+  if (o.state != RunState::Completed || r.value("failure_angle_deg", nlohmann::json()).is_number()) return nullptr;
+  const nlohmann::json start = r.value("initial_slope_deg", nlohmann::json());
+  const nlohmann::json box = r.value("final_box_angle_deg", nlohmann::json());
+  if (!start.is_number() || !box.is_number()) return nullptr;
+  return start.get<double>() + box.get<double>();
+}
+
+// A completed run's outcome in words: its failure angle, or the slope it held to.
+std::string outcome_text(const Outcome& o) {
+  const nlohmann::json held = held_to_slope_deg(o);
+  return held.is_number() ? "no failure by " + angle_text(held) + " deg"
+                          : "failure angle " + angle_text(o.result.value("failure_angle_deg", nlohmann::json()));
+}
+
 // results.csv (every run) and results.md (every run, then mean and range over seeds).
 int collect(const Sweep& sweep, bool quiet) {
   std::string csv = "label,scene,engine,seed";
@@ -266,9 +285,11 @@ int collect(const Sweep& sweep, bool quiet) {
     for (const auto& [p, v] : sweep.runs.front().parameters) pointers.push_back(p);
   }
   for (const std::string& p : pointers) csv += "," + p;
-  csv += ",status,failure_angle_deg,experiment_low_deg,experiment_high_deg,within_experiment,slip_shape,slip_max_depth_m,wall_time_s\n";
+  csv += ",status,failure_angle_deg,experiment_low_deg,experiment_high_deg,within_experiment,slip_shape,slip_max_depth_m,wall_time_s,"
+         "held_to_slope_deg\n";
   struct Group {
     std::vector<double> angles;
+    std::vector<double> held;  // slopes held to by runs that never failed
     std::size_t runs = 0, done = 0;
     nlohmann::json experiment;
   };
@@ -292,16 +313,19 @@ int collect(const Sweep& sweep, bool quiet) {
     const nlohmann::json within = r.is_object() && r.contains("reference") ? r["reference"].value("within_experiment", nlohmann::json())
                                                                             : nlohmann::json();
     const nlohmann::json slip = r.is_object() ? r.value("slip_surface", nlohmann::json::object()) : nlohmann::json::object();
+    const nlohmann::json held = held_to_slope_deg(o);
     csv += run.label + "," + run.scene_name + "," + run.engine + "," + std::to_string(run.seed);
     for (const auto& [p, v] : run.parameters) csv += "," + v;
     csv += std::string(",") + status + "," + (angle.is_number() ? exact(angle.get<double>()) : "") + "," +
            (exp.is_array() ? exact(exp[0].get<double>()) + "," + exact(exp[1].get<double>()) : std::string(",")) + "," +
            (within.is_boolean() ? (within.get<bool>() ? "true" : "false") : "") + "," + slip.value("shape", "") + "," +
            (slip.contains("max_depth_m") && slip["max_depth_m"].is_number() ? exact(slip["max_depth_m"].get<double>()) : "") +
-           "," + (r.is_object() && r.contains("wall_time_s") ? exact(r["wall_time_s"].get<double>()) : "") + "\n";
+           "," + (r.is_object() && r.contains("wall_time_s") ? exact(r["wall_time_s"].get<double>()) : "") + "," +
+           (held.is_number() ? exact(held.get<double>()) : "") + "\n";
     std::string params;
     for (const auto& [p, v] : run.parameters) params += (params.empty() ? "" : ", ") + last_token(p) + " = " + v;
-    md_runs += "| " + run.label + " | " + status + " | " + angle_text(angle) + " | " + params + " |\n";
+    md_runs += "| " + run.label + " | " + status + " | " + (held.is_number() ? "none by " + angle_text(held) : angle_text(angle)) +
+               " | " + params + " |\n";
     const std::string key = run.scene_name + " | " + run.engine + " | " + (params.empty() ? "-" : params);
     if (!groups.count(key)) group_order.push_back(key);
     Group& g = groups[key];
@@ -310,6 +334,7 @@ int collect(const Sweep& sweep, bool quiet) {
       g.angles.push_back(angle.get<double>());
       ++g.done;
     }
+    if (held.is_number()) g.held.push_back(held.get<double>());
     if (exp.is_array()) g.experiment = exp;
   }
   write_file_atomically(sweep.out_dir + "/results.csv", csv);
@@ -317,8 +342,9 @@ int collect(const Sweep& sweep, bool quiet) {
   md << "# Sweep " << sweep.name << "\n\n"
      << "`tiltbox sweep " << sweep.file << "`: " << sweep.runs.size() << " runs, " << completed << " completed, " << unstable
      << " unstable, " << missing << " not finished.\n\n"
-     << "| scene | engine | parameters | seeds done | mean failure angle (deg) | range (deg) | experiment (deg) |\n"
-     << "|---|---|---|---|---|---|---|\n";
+     << "| scene | engine | parameters | seeds failed | mean failure angle (deg) | range (deg) | experiment (deg) | "
+        "seeds that held, lowest slope held to (deg) |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   for (const std::string& key : group_order) {
     const Group& g = groups[key];
     std::string mean, range;
@@ -329,7 +355,10 @@ int collect(const Sweep& sweep, bool quiet) {
       range = angle_text(*lo) + "-" + angle_text(*hi);
     }
     const std::string exp = g.experiment.is_array() ? angle_text(g.experiment[0]) + "-" + angle_text(g.experiment[1]) : "";
-    md << "| " << key << " | " << g.done << "/" << g.runs << " | " << mean << " | " << range << " | " << exp << " |\n";
+    const std::string held =
+        g.held.empty() ? "" : std::to_string(g.held.size()) + ", " + angle_text(*std::min_element(g.held.begin(), g.held.end()));
+    md << "| " << key << " | " << g.done << "/" << g.runs << " | " << mean << " | " << range << " | " << exp << " | " << held
+       << " |\n";
   }
   md << "\n| run | status | failure angle (deg) | parameters |\n|---|---|---|---|\n" << md_runs;
   write_file_atomically(sweep.out_dir + "/results.md", md.str());
@@ -382,7 +411,7 @@ int run_sweep(const Sweep& sweep, SweepMode mode, int jobs, const std::string& t
       if (!quiet) {
         const Outcome o = outcome_of(*it->second, sweep.out_dir);
         std::cout << "[" << finished << "/" << todo.size() << "] " << it->second->label << ": "
-                  << (o.state == RunState::Completed ? "failure angle " + angle_text(o.result.value("failure_angle_deg", nlohmann::json()))
+                  << (o.state == RunState::Completed ? outcome_text(o)
                                                      : std::string("exit ") + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
                                                            ", see " + sweep.out_dir + "/" + it->second->label + "/run.log")
                   << std::endl;

@@ -120,6 +120,25 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(self.report().returncode, 0)
         self.assertEqual(table_row(self.page, "B2 (force_N = 0.0667)", "box2d", "rods-paper")[4], "31.60")
 
+    def test_a_seed_that_never_failed_gives_the_slope_it_held_to(self):
+        held = row("C2", "box2d", "rods-paper", 1, None, wall="8000")
+        held["held_to_slope_deg"] = "47.094"  # the box's limit, far past the 23-25 deg range
+        write_csv(self.runs / "results.csv", [held, row("C2", "box2d", "rods-paper", 2, 24.0, wall="4000")])
+        self.assertEqual(self.report().returncode, 0)
+        cells = table_row(self.page, "C2", "box2d", "rods-paper")
+        self.assertEqual(cells[3], "2/2")  # both seeds done
+        self.assertEqual(cells[4], "24.00")  # the mean of the seed that failed
+        self.assertIn("no failure by 47.09 deg (seed 1)", cells[10])
+        self.assertEqual(cells[12], "6000")
+        # With no seed failed and every one held past the range, the angles lie above it.
+        self.archive.unlink()
+        write_csv(self.runs / "results.csv", [held])
+        self.assertEqual(self.report("--replace").returncode, 0)
+        cells = table_row(self.page, "C2", "box2d", "rods-paper")
+        self.assertEqual(cells[3:6], ["1/1", "", ""])
+        self.assertEqual(cells[8:10], ["no", "no"])
+        self.assertIn("held_to_slope_deg", (self.archive).read_text().splitlines()[0])
+
 
 if __name__ == "__main__":
     unittest.main()
