@@ -41,9 +41,9 @@ gtest_discover_tests(tiltbox_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The benchmark report's choice of each engine's default (tools/bench_report.py) and the
 # validation table's merge of this machine's runs with the archived ones
-# (tools/validation_report.py), and the page of what the nails carried
-# (tools/reinforcement_report.py), on synthetic data: a tool whose conclusion lands in docs is
-# tested like the code.
+# (tools/validation_report.py), the page of what the nails carried
+# (tools/reinforcement_report.py) and the nail-angle page (tools/nail_angle_report.py), on
+# synthetic data: a tool whose conclusion lands in docs is tested like the code.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME BenchReport.ChoosesTheDefault
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_report_test.py)
@@ -51,3 +51,5 @@ add_test(NAME ValidationReport.AddsToTheArchivedTable
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/validation_report_test.py)
 add_test(NAME ReinforcementReport.TablesWhatTheNailsCarried
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/reinforcement_report_test.py)
+add_test(NAME NailAngleReport.TablesTheStudyAgainstSigma3
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/nail_angle_report_test.py)

@@ -37,6 +37,7 @@ TEST(EndToEnd, SmallWedgeFailsBetweenItsInitialAngleAndTheMaximum) {
   // Frictional discs (mu = tan 16 deg) fail past the settled inclination; the box tilts
   // only a few degrees before that (the full-size wedge: about 20 deg, MODEL.md).
   EXPECT_GT(*result.failure_angle_deg, result.initial_slope_deg);
+  EXPECT_FALSE(result.failed_as_tilt_began);
   EXPECT_GT(*result.failure_angle_deg, 17.0);
   EXPECT_LT(*result.failure_angle_deg, 28.0);
   EXPECT_NEAR(result.initial_slope_deg, result.nominal_slope_deg, 2.0);
@@ -70,6 +71,28 @@ TEST(EndToEnd, SmallWedgeFailsBetweenItsInitialAngleAndTheMaximum) {
   EXPECT_GT(c.mean_overlap_m, 0.0);
   EXPECT_LT(c.max_overlap_m, 0.05 * 0.0025);
   EXPECT_LE(result.particles, packing.size());
+}
+
+TEST(EndToEnd, ASlopeAlreadySlidingWhenTheTiltBeginsIsFlagged) {
+  // Started 10 deg past its settled inclination (about 28 deg, against failure near 21) with
+  // no settling, the wedge slides from the first step: the threshold is crossed within the
+  // creep window, and the result says its failure angle is only the slope it started at.
+  test::TempDir dir("began");
+  nlohmann::json doc = test::small_scene();
+  doc["tilt"]["initial_box_angle_deg"] = 10.0;
+  doc["tilt"]["settle_time_s"] = 0.0;
+  const Scene scene = load_scene(test::write_scene(dir, doc));
+  PackingReport report;
+  const Packing packing =
+      prepare_packing(scene, [&] { return make_deposition_engine(scene); }, dir.file("cache"), report);
+  auto engine = make_engine("box2d", scene);
+  const TiltResult result = run_tilt_test(scene, *engine, packing, {});
+  ASSERT_TRUE(result.failure_angle_deg.has_value());
+  EXPECT_TRUE(result.failed_as_tilt_began);
+  const double start_slope = result.initial_slope_deg + 10.0;
+  EXPECT_GE(*result.failure_angle_deg, start_slope);
+  EXPECT_LE(*result.failure_angle_deg, start_slope + scene.failure.creep_window_deg);
+  EXPECT_TRUE(result.to_json()["failed_as_tilt_began"].get<bool>());
 }
 
 TEST(EndToEnd, AHeldSlopeStopsTiltingThereAndReportsItsDisplacement) {

@@ -1,5 +1,6 @@
 // `tiltbox sweep` (src/app/sweep_command.h): the expansion of a sweep file, its refusal of
-// bad files (exit code 2), the cluster scripts, the row of a run that never fails, and a
+// bad files (exit code 2), the cluster scripts, the rows of a run that never fails and of one
+// that fails as the tilt begins, and a
 // sweep killed mid-way that resumes without redoing or losing a finished run.
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
+#include <vector>
 #include <unistd.h>
 
 #include "test_support.h"
@@ -36,6 +38,23 @@ std::size_t count_lines(const std::string& text, const std::string& containing =
   std::size_t n = 0;
   for (std::string line; std::getline(in, line);) n += line.find(containing) != std::string::npos ? 1 : 0;
   return n;
+}
+
+// The cell of `column` in one results.csv row, found by the header's names.
+std::string csv_cell(const std::string& header, const std::string& row, const std::string& column) {
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();  // a blank last cell
+    return cells;
+  };
+  const std::vector<std::string> names = split(header), cells = split(row);
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == column) return k < cells.size() ? cells[k] : "";
+  }
+  ADD_FAILURE() << "results.csv has no column " << column << ": " << header;
+  return "";
 }
 
 // Two seeds x two tilt rates of the fast test wedge; the sweep file sits beside the scene.
@@ -125,12 +144,41 @@ TEST(Sweep, ARunThatNeverFailsReportsTheSlopeItHeldTo) {
   std::string header, row;
   std::getline(csv, header);
   std::getline(csv, row);
-  ASSERT_EQ(header.substr(header.rfind(',') + 1), "held_to_slope_deg");
-  EXPECT_NE(row.find(",completed,,"), std::string::npos) << row;  // no failure angle
-  EXPECT_NEAR(std::stod(row.substr(row.rfind(',') + 1)), held, 1e-9) << row;
+  EXPECT_EQ(csv_cell(header, row, "status"), "completed") << row;
+  EXPECT_EQ(csv_cell(header, row, "failure_angle_deg"), "") << row;
+  EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "") << row;  // it did not fail at all
+  EXPECT_NEAR(std::stod(csv_cell(header, row, "held_to_slope_deg")), held, 1e-9) << row;
   char text[32];
   std::snprintf(text, sizeof text, "none by %.2f", held);
   EXPECT_NE(read_text(out + "/results.md").find(text), std::string::npos) << read_text(out + "/results.md");
+}
+
+TEST(Sweep, ARunWhoseSlopeSlidesAsTheTiltBeginsIsMarked) {
+  // The wedge (about 18 deg, failing near 21) starts 10 deg up with no settling: it is
+  // sliding from the first step, so its "failure angle" is only the slope it started at.
+  test::TempDir dir("sweep-began");
+  nlohmann::json scene = test::small_scene();
+  scene["tilt"]["initial_box_angle_deg"] = 10.0;
+  scene["tilt"]["settle_time_s"] = 0.0;
+  test::write_scene(dir, scene);
+  const std::string out = dir.file("out");
+  nlohmann::json sweep = sweep_of(out, 1);
+  sweep["seeds"] = {1};
+  sweep["parameters"][0]["values"] = {6.0};
+  test::write_text(dir.file("sweep.json"), sweep.dump());
+  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
+
+  const nlohmann::json result = nlohmann::json::parse(read_text(out + "/small-box2d-seed1-rate_deg_per_s=6.0/result.json"));
+  ASSERT_TRUE(result["failure_angle_deg"].is_number());
+  EXPECT_TRUE(result["failed_as_tilt_began"].get<bool>());
+  std::istringstream csv(read_text(out + "/results.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "true") << row;
+  const std::string md = read_text(out + "/results.md");
+  EXPECT_NE(md.find("(as the tilt began)"), std::string::npos) << md;      // the run's row
+  EXPECT_NE(md.find("1/1 (1 as the tilt began)"), std::string::npos) << md;  // its group's
 }
 
 TEST(Sweep, AKilledSweepResumesWithoutRedoingOrLosingFinishedRuns) {

@@ -14,6 +14,9 @@ made the same way as the sweep's (checkpoints included: on Box2D they change the
 phase's order, docs/checkpoints.md); each nail run is compared with the one on its seed.
 --stress names an unreinforced run with an analysis block: its principal stress at failure
 gives the measured sigma_1 direction, and sigma_3 lies at 90 deg to it.
+
+A run whose slope was already sliding when the tilt began (results.csv failed_as_tilt_began)
+is marked: its failure angle is the slope it settled at, an upper bound, not a measurement.
 """
 import argparse
 import csv
@@ -47,17 +50,24 @@ def main():
     for path in args.baseline:
         r = json.loads(path.read_text())
         baseline[packing_seed(r)] = r["failure_angle_deg"]
-    sigma3 = None
+    sigma3, band = None, ""
     if args.stress:
-        s1 = json.loads(args.stress.read_text()).get("analysis", {}).get("at_failure", {}).get("region_sigma1_to_surface_deg")
+        at_failure = json.loads(args.stress.read_text()).get("analysis", {}).get("at_failure", {})
+        s1 = at_failure.get("region_sigma1_to_surface_deg")
         sigma3 = None if s1 is None else 90.0 - s1
+        cell_rows = at_failure.get("rows") or []
+        if cell_rows:  # the region the stress is averaged over: the cells' band
+            band = f" in the cells' band down to {100 * cell_rows[-1]['depth_m'][1]:.1f} cm"
     description = json.loads(args.sweep.read_text()).get("description", "")
 
     rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
     by_angle = {}  # angle -> {seed: failure angle}
+    began = set()  # (angle, seed) whose slope slid as the tilt began
     for r in rows:
         if r["status"] == "completed" and r["failure_angle_deg"]:
             by_angle.setdefault(float(r[POINTER]), {})[int(r["seed"])] = float(r["failure_angle_deg"])
+            if r.get("failed_as_tilt_began") == "true":
+                began.add((float(r[POINTER]), int(r["seed"])))
     lines = ["# Nail angle: failure angle against the installation angle", "",
              f"Made by `tiltbox sweep {args.sweep}` then",
              f"`tools/nail_angle_report.py {' '.join(sys.argv[1:])}`.", "", description, "",
@@ -82,9 +92,12 @@ def main():
               "|---|---|---|---|---|---|"]
     for a in sorted(by_angle):
         v, g = by_angle[a], gains[a]
-        per_seed = ", ".join(f"{s}: {v[s]:.2f}" for s in sorted(v))
+        per_seed = ", ".join(f"{s}: {v[s]:.2f}" + ("*" if (a, s) in began else "") for s in sorted(v))
         change = f"{statistics.mean(g):+.2f}; {min(g):+.2f} to {max(g):+.2f}" if g else ""
         lines.append(f"| {a:g} | {len(v)} | {per_seed} | {means[a]:.2f} | {min(v.values()):.2f}-{max(v.values()):.2f} | {change} |")
+    if began:
+        lines += ["", "\\* the slope was already sliding as the tilt began: its failure angle is the slope it "
+                  "settled at, an upper bound (result.json `failed_as_tilt_began`)."]
     best = max(means, key=means.get)
     lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg"
               + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "") + ")."]
@@ -93,7 +106,7 @@ def main():
         lines.append("One packing seed per angle: this sweep does not measure the scatter between packings, so a "
                      "difference between angles smaller than that scatter is not resolved.")
     if sigma3 is not None:
-        lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure "
+        lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band} "
                      f"(from {args.stress}): the optimum is {best - sigma3:+.1f} deg from it.")
     if not plot(by_angle, means, baseline, sigma3, out.with_suffix(".png")):
         print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "

@@ -316,6 +316,14 @@ int run(const RunArgs& args) {
     std::snprintf(tail, sizeof tail, "\n  initial slope %.2f deg (nominal %.2f), %zu discs, void ratio %.3f, %.1f s wall -> %s",
                   tilt.initial_slope_deg, tilt.nominal_slope_deg, tilt.particles, tilt.void_ratio_at_start,
                   tilt.wall_time_s, (out_dir + "/result.json").c_str());
+    if (tilt.failed_as_tilt_began) {
+      char began[200];
+      std::snprintf(began, sizeof began,
+                    "\n  the slope was already sliding as the tilt began (failure within its first %.2f deg): "
+                    "%.2f deg is the slope it settled at, an upper bound",
+                    scene.failure.creep_window_deg, tilt.failure_angle_deg.value_or(0.0));
+      line += began;
+    }
     std::cout << line << tail << std::endl;
     return 0;
   } catch (const SimulationError& e) {

@@ -270,11 +270,18 @@ nlohmann::json held_to_slope_deg(const Outcome& o) {
   return start.get<double>() + box.get<double>();
 }
 
+// A completed run that failed within the first degrees of tilting: its slope was sliding
+// when the tilt began, so its failure angle is only an upper bound (TiltResult).
+bool failed_as_tilt_began(const Outcome& o) {
+  return o.state == RunState::Completed && o.result.value("failed_as_tilt_began", false);
+}
+
 // A completed run's outcome in words: its failure angle, or the slope it held to.
 std::string outcome_text(const Outcome& o) {
   const nlohmann::json held = held_to_slope_deg(o);
   return held.is_number() ? "no failure by " + angle_text(held) + " deg"
-                          : "failure angle " + angle_text(o.result.value("failure_angle_deg", nlohmann::json()));
+                          : "failure angle " + angle_text(o.result.value("failure_angle_deg", nlohmann::json())) +
+                                (failed_as_tilt_began(o) ? ", as the tilt began" : "");
 }
 
 // results.csv (every run) and results.md (every run, then mean and range over seeds).
@@ -286,11 +293,11 @@ int collect(const Sweep& sweep, bool quiet) {
   }
   for (const std::string& p : pointers) csv += "," + p;
   csv += ",status,failure_angle_deg,experiment_low_deg,experiment_high_deg,within_experiment,slip_shape,slip_max_depth_m,wall_time_s,"
-         "held_to_slope_deg\n";
+         "held_to_slope_deg,failed_as_tilt_began\n";
   struct Group {
     std::vector<double> angles;
     std::vector<double> held;  // slopes held to by runs that never failed
-    std::size_t runs = 0, done = 0;
+    std::size_t runs = 0, done = 0, as_tilt_began = 0;
     nlohmann::json experiment;
   };
   std::map<std::string, Group> groups;
@@ -314,6 +321,7 @@ int collect(const Sweep& sweep, bool quiet) {
                                                                             : nlohmann::json();
     const nlohmann::json slip = r.is_object() ? r.value("slip_surface", nlohmann::json::object()) : nlohmann::json::object();
     const nlohmann::json held = held_to_slope_deg(o);
+    const bool began = failed_as_tilt_began(o);
     csv += run.label + "," + run.scene_name + "," + run.engine + "," + std::to_string(run.seed);
     for (const auto& [p, v] : run.parameters) csv += "," + v;
     csv += std::string(",") + status + "," + (angle.is_number() ? exact(angle.get<double>()) : "") + "," +
@@ -321,10 +329,12 @@ int collect(const Sweep& sweep, bool quiet) {
            (within.is_boolean() ? (within.get<bool>() ? "true" : "false") : "") + "," + slip.value("shape", "") + "," +
            (slip.contains("max_depth_m") && slip["max_depth_m"].is_number() ? exact(slip["max_depth_m"].get<double>()) : "") +
            "," + (r.is_object() && r.contains("wall_time_s") ? exact(r["wall_time_s"].get<double>()) : "") + "," +
-           (held.is_number() ? exact(held.get<double>()) : "") + "\n";
+           (held.is_number() ? exact(held.get<double>()) : "") + "," +
+           // Blank for a run that did not fail, or whose result.json predates the field.
+           (angle.is_number() && r.contains("failed_as_tilt_began") ? (began ? "true" : "false") : "") + "\n";
     std::string params;
     for (const auto& [p, v] : run.parameters) params += (params.empty() ? "" : ", ") + last_token(p) + " = " + v;
-    md_runs += "| " + run.label + " | " + status + " | " + (held.is_number() ? "none by " + angle_text(held) : angle_text(angle)) +
+    md_runs += "| " + run.label + " | " + status + " | " + (held.is_number() ? "none by " + angle_text(held) : angle_text(angle) + (began ? " (as the tilt began)" : "")) +
                " | " + params + " |\n";
     const std::string key = run.scene_name + " | " + run.engine + " | " + (params.empty() ? "-" : params);
     if (!groups.count(key)) group_order.push_back(key);
@@ -333,6 +343,7 @@ int collect(const Sweep& sweep, bool quiet) {
     if (angle.is_number()) {
       g.angles.push_back(angle.get<double>());
       ++g.done;
+      g.as_tilt_began += began;
     }
     if (held.is_number()) g.held.push_back(held.get<double>());
     if (exp.is_array()) g.experiment = exp;
@@ -357,7 +368,8 @@ int collect(const Sweep& sweep, bool quiet) {
     const std::string exp = g.experiment.is_array() ? angle_text(g.experiment[0]) + "-" + angle_text(g.experiment[1]) : "";
     const std::string held =
         g.held.empty() ? "" : std::to_string(g.held.size()) + ", " + angle_text(*std::min_element(g.held.begin(), g.held.end()));
-    md << "| " << key << " | " << g.done << "/" << g.runs << " | " << mean << " | " << range << " | " << exp << " | " << held
+    const std::string began = g.as_tilt_began ? " (" + std::to_string(g.as_tilt_began) + " as the tilt began)" : "";
+    md << "| " << key << " | " << g.done << "/" << g.runs << began << " | " << mean << " | " << range << " | " << exp << " | " << held
        << " |\n";
   }
   md << "\n| run | status | failure angle (deg) | parameters |\n|---|---|---|---|\n" << md_runs;

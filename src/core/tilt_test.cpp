@@ -118,6 +118,7 @@ nlohmann::json TiltResult::to_json() const {
   return {{"failure_angle_deg", opt(failure_angle_deg)},
           {"failure_box_angle_deg", opt(failure_box_angle_deg)},
           {"runaway_angle_deg", opt(runaway_angle_deg)},
+          {"failed_as_tilt_began", failed_as_tilt_began},
           {"creep_at_start_m_per_deg", opt(creep_at_start_m_per_deg)},
           {"creep_at_start_m_per_s", opt(creep_at_start_m_per_s)},
           {"initial_slope_deg", initial_slope_deg},
@@ -505,6 +506,8 @@ class TiltRun {
     if (st_.failure_box_angle_deg) {
       r.failure_box_angle_deg = st_.failure_box_angle_deg;
       r.failure_angle_deg = st_.initial_slope_deg + *st_.failure_box_angle_deg;
+      r.failed_as_tilt_began =
+          *st_.failure_box_angle_deg - scene_.tilt.initial_box_angle_deg <= scene_.failure.creep_window_deg;
     }
     std::vector<double> thresholds{scene_.failure.threshold_m};
     thresholds.insert(thresholds.end(), scene_.failure.extra_thresholds_m.begin(), scene_.failure.extra_thresholds_m.end());

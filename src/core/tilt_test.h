@@ -50,6 +50,10 @@ struct TiltResult {
   std::optional<double> creep_at_start_m_per_deg;  ///< growth over the first FailureSpec::creep_window_deg
   std::optional<double> creep_at_start_m_per_s;    ///< the same per second of tilting
   std::optional<double> runaway_angle_deg;      ///< slope inclination at run-away (FailureSpec)
+  /// Failure within the first FailureSpec::creep_window_deg of tilting: the settled slope was
+  /// already sliding, so failure_angle_deg is the slope it was settled at, an upper bound on
+  /// its failure angle rather than a measurement of it.
+  bool failed_as_tilt_began = false;
   double initial_slope_deg = 0.0;               ///< fitted on the settled surface
   double nominal_slope_deg = 0.0;
   double void_ratio_at_start = 0.0;

@@ -1,0 +1,92 @@
+"""Tests of tools/nail_angle_report.py (ctest: NailAngleReport).
+
+docs/nail-angle.md is made from a sweep's results.csv, runs without nails and one analysed
+run's principal stress: synthetic ones here, so each expected figure follows from the numbers
+written below."""
+import csv
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SCRIPT = pathlib.Path(__file__).resolve().parents[2] / "tools" / "nail_angle_report.py"
+POINTER = "/reinforcement/nails/angle_to_surface_deg"
+FIELDS = ["label", "scene", "engine", "seed", POINTER, "status", "failure_angle_deg", "held_to_slope_deg",
+          "failed_as_tilt_began"]
+
+
+def row(angle, seed, failure, began=False):
+    return {"label": f"D1-box2d-seed{seed}-angle_to_surface_deg={angle}", "scene": "D1", "engine": "box2d",
+            "seed": seed, POINTER: angle, "status": "completed", "failure_angle_deg": failure,
+            "held_to_slope_deg": "", "failed_as_tilt_began": "true" if began else "false"}
+
+
+class NailAngleReportTest(unittest.TestCase):
+    def make(self, root):
+        folder = root / "sweep"
+        folder.mkdir()
+        rows = [row(0.0, 1, 17.0, began=True), row(0.0, 2, 19.0),
+                row(45.0, 1, 21.5), row(45.0, 2, 22.5),
+                row(90.0, 1, 21.0), row(90.0, 2, 21.0)]
+        with open(folder / "results.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=FIELDS)
+            w.writeheader()
+            w.writerows(rows)
+        (root / "sweep.json").write_text(json.dumps({"description": "synthetic study"}))
+        for seed, angle in ((1, 21.25), (2, 21.75)):
+            (root / f"none{seed}.json").write_text(json.dumps(
+                {"failure_angle_deg": angle, "overrides": [f"/packing/seed={seed}"]}))
+        # sigma_1 at 37.5 deg to the surface in a band of two 5 cm rows: sigma_3 at 52.5.
+        (root / "stress.json").write_text(json.dumps({"analysis": {"at_failure": {
+            "region_sigma1_to_surface_deg": 37.5, "rows": [{"depth_m": [0.0, 0.05]}, {"depth_m": [0.05, 0.1]}]}}}))
+        return folder
+
+    def test_table_optimum_change_and_sigma3(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
+                                "--stress", str(root / "stress.json")], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            self.assertIn("synthetic study", text)
+            # Means over seeds, ranges, and the change paired by seed against 21.25 / 21.75.
+            self.assertIn("| 45 | 2 | 1: 21.50, 2: 22.50 | 22.00 | 21.50-22.50 | +0.50; +0.25 to +0.75 |", text)
+            self.assertIn("| 90 | 2 | 1: 21.00, 2: 21.00 | 21.00 | 21.00-21.00 | -0.50; -0.75 to -0.25 |", text)
+            # The seed whose slope slid as the tilt began is marked and explained.
+            self.assertIn("| 0 | 2 | 1: 17.00*, 2: 19.00 | 18.00 |", text)
+            self.assertIn("already sliding as the tilt began", text)
+            self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg, +0.50 deg against no nails)",
+                          text)
+            self.assertIn("sigma_3 lies at 52.5 deg to the surface at failure in the cells' band down to 10.0 cm", text)
+            self.assertIn("the optimum is -7.5 deg from it", text)
+            # Two seeds per angle: no warning that one seed cannot resolve the scatter.
+            self.assertNotIn("One packing seed per angle", text)
+
+    def test_no_mark_without_a_run_that_slid_at_the_start(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            with open(folder / "results.csv") as f:
+                rows = list(csv.DictReader(f))
+            for r in rows:
+                r["failed_as_tilt_began"] = ""  # runs written before the field existed
+            with open(folder / "results.csv", "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=FIELDS)
+                w.writeheader()
+                w.writerows(rows)
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            self.assertIn("| 0 | 2 | 1: 17.00, 2: 19.00 |", text)
+            self.assertNotIn("as the tilt began", text)
+
+
+if __name__ == "__main__":
+    unittest.main()
