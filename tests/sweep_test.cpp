@@ -11,6 +11,7 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
+#include <utility>
 #include <vector>
 #include <unistd.h>
 
@@ -70,6 +71,26 @@ nlohmann::json sweep_of(const std::string& out, int jobs) {
           {"jobs", jobs}};
 }
 
+// Sweeps `scene` (written into `dir`) as one run, seed 1 at 6 deg/s, into dir/out; returns
+// the sweep's exit code. The run's folder is dir/out/small-box2d-seed1-rate_deg_per_s=6.0.
+int sweep_one_run(const test::TempDir& dir, const nlohmann::json& scene) {
+  test::write_scene(dir, scene);
+  nlohmann::json sweep = sweep_of(dir.file("out"), 1);
+  sweep["seeds"] = {1};
+  sweep["parameters"][0]["values"] = {6.0};
+  test::write_text(dir.file("sweep.json"), sweep.dump());
+  return run_cli("sweep " + dir.file("sweep.json") + " --quiet");
+}
+
+// results.csv's header and its first row.
+std::pair<std::string, std::string> first_csv_row(const std::string& out) {
+  std::istringstream csv(read_text(out + "/results.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  return {header, row};
+}
+
 TEST(Sweep, WritesOneCommandPerRunForGnuParallelAndASlurmArray) {
   test::TempDir dir("sweep-emit");
   test::write_scene(dir, test::small_scene());
@@ -127,23 +148,15 @@ TEST(Sweep, ARunThatNeverFailsReportsTheSlopeItHeldTo) {
   test::TempDir dir("sweep-held");
   nlohmann::json scene = test::small_scene();
   scene["tilt"]["max_box_angle_deg"] = 1.0;  // far below the wedge's failure angle (about 20 deg)
-  test::write_scene(dir, scene);
+  ASSERT_EQ(sweep_one_run(dir, scene), 0);
   const std::string out = dir.file("out");
-  nlohmann::json sweep = sweep_of(out, 1);
-  sweep["seeds"] = {1};
-  sweep["parameters"][0]["values"] = {6.0};
-  test::write_text(dir.file("sweep.json"), sweep.dump());
-  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
 
   const nlohmann::json result = nlohmann::json::parse(read_text(out + "/small-box2d-seed1-rate_deg_per_s=6.0/result.json"));
   ASSERT_EQ(result["status"], "completed");
   ASSERT_TRUE(result["failure_angle_deg"].is_null());
   const double held = result["initial_slope_deg"].get<double>() + 1.0;
 
-  std::istringstream csv(read_text(out + "/results.csv"));
-  std::string header, row;
-  std::getline(csv, header);
-  std::getline(csv, row);
+  const auto [header, row] = first_csv_row(out);
   EXPECT_EQ(csv_cell(header, row, "status"), "completed") << row;
   EXPECT_EQ(csv_cell(header, row, "failure_angle_deg"), "") << row;
   EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "") << row;  // it did not fail at all
@@ -160,21 +173,13 @@ TEST(Sweep, ARunWhoseSlopeSlidesAsTheTiltBeginsIsMarked) {
   nlohmann::json scene = test::small_scene();
   scene["tilt"]["initial_box_angle_deg"] = 10.0;
   scene["tilt"]["settle_time_s"] = 0.0;
-  test::write_scene(dir, scene);
+  ASSERT_EQ(sweep_one_run(dir, scene), 0);
   const std::string out = dir.file("out");
-  nlohmann::json sweep = sweep_of(out, 1);
-  sweep["seeds"] = {1};
-  sweep["parameters"][0]["values"] = {6.0};
-  test::write_text(dir.file("sweep.json"), sweep.dump());
-  ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
 
   const nlohmann::json result = nlohmann::json::parse(read_text(out + "/small-box2d-seed1-rate_deg_per_s=6.0/result.json"));
   ASSERT_TRUE(result["failure_angle_deg"].is_number());
   EXPECT_TRUE(result["failed_as_tilt_began"].get<bool>());
-  std::istringstream csv(read_text(out + "/results.csv"));
-  std::string header, row;
-  std::getline(csv, header);
-  std::getline(csv, row);
+  const auto [header, row] = first_csv_row(out);
   EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "true") << row;
   const std::string md = read_text(out + "/results.md");
   EXPECT_NE(md.find("(as the tilt began)"), std::string::npos) << md;      // the run's row
