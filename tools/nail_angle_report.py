@@ -6,14 +6,20 @@ the same slope without nails (paired by seed), the optimum, and where it lies ag
 sigma_3 direction of the unreinforced slope.
 
     tools/nail_angle_report.py runs/sweeps/nail-angle docs/nail-angle.md
-        [--sweep scenes/sweeps/nail-angle.json] [--baseline RESULT.json ...] [--stress RESULT.json]
+        [--sweep SWEEP.json ...] [--baseline RESULT.json ...] [--stress RESULT.json ...]
 
---sweep names the sweep file the runs came from (default: the D-case study); its description
-heads the page. --baseline names runs of the same slope without nails, one per packing seed,
-made the same way as the sweep's (checkpoints included: on Box2D they change the broad
-phase's order, docs/checkpoints.md); each nail run is compared with the one on its seed.
---stress names an unreinforced run with an analysis block: its principal stress at failure
-gives the measured sigma_1 direction, and sigma_3 lies at 90 deg to it.
+--sweep names the sweep files the runs came from (default: the D-case study); their
+descriptions head the page. Passes of the study that share its folder are collected into
+one table with `tiltbox sweep scenes/sweeps/nail-angle.json --collect`. --baseline names runs
+of the same slope without nails, one per packing seed, made the same way as the sweep's
+(checkpoints included: on Box2D they change the broad phase's order, docs/checkpoints.md);
+each nail run is compared with the one on its seed. --stress names unreinforced runs with an
+analysis block, one per seed: the principal stress at failure gives the measured sigma_1
+direction, and sigma_3 lies at 90 deg to it.
+
+With baselines for every seed, the optimum is the angle with the largest mean change against
+no nails, paired by seed: angles run on different sets of seeds are then compared without the
+seeds' own scatter (one packing can fail 1 deg later than another with no nails at all).
 
 A run whose slope was already sliding when the tilt began (results.csv failed_as_tilt_began)
 is marked: its failure angle is the slope it settled at, an upper bound, not a measurement.
@@ -40,9 +46,9 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("folder", type=pathlib.Path)
     parser.add_argument("out", type=pathlib.Path)
-    parser.add_argument("--sweep", type=pathlib.Path, default=pathlib.Path("scenes/sweeps/nail-angle.json"))
+    parser.add_argument("--sweep", type=pathlib.Path, nargs="+", default=[pathlib.Path("scenes/sweeps/nail-angle.json")])
     parser.add_argument("--baseline", type=pathlib.Path, nargs="+", default=[])
-    parser.add_argument("--stress", type=pathlib.Path)
+    parser.add_argument("--stress", type=pathlib.Path, nargs="+", default=[])
     args = parser.parse_args()
     folder, out = args.folder, args.out
 
@@ -50,15 +56,18 @@ def main():
     for path in args.baseline:
         r = json.loads(path.read_text())
         baseline[packing_seed(r)] = r["failure_angle_deg"]
-    sigma3, band = None, ""
-    if args.stress:
-        at_failure = json.loads(args.stress.read_text()).get("analysis", {}).get("at_failure", {})
+    sigma3_by_seed, band = {}, ""  # packing seed -> sigma_3 to the surface at failure (deg)
+    for path in args.stress:
+        r = json.loads(path.read_text())
+        at_failure = r.get("analysis", {}).get("at_failure", {})
         s1 = at_failure.get("region_sigma1_to_surface_deg")
-        sigma3 = None if s1 is None else 90.0 - s1
+        if s1 is not None:
+            sigma3_by_seed[packing_seed(r)] = 90.0 - s1
         cell_rows = at_failure.get("rows") or []
         if cell_rows:  # the region the stress is averaged over: the cells' band
             band = f" in the cells' band down to {100 * cell_rows[-1]['depth_m'][1]:.1f} cm"
-    description = json.loads(args.sweep.read_text()).get("description", "")
+    sigma3 = statistics.mean(sigma3_by_seed.values()) if sigma3_by_seed else None
+    descriptions = [json.loads(p.read_text()).get("description", "") for p in args.sweep]
 
     rows = list(csv.DictReader(open(folder / "results.csv"))) if (folder / "results.csv").exists() else []
     by_angle = {}  # angle -> {seed: failure angle}
@@ -69,8 +78,11 @@ def main():
             if r.get("failed_as_tilt_began") == "true":
                 began.add((float(r[POINTER]), int(r["seed"])))
     lines = ["# Nail angle: failure angle against the installation angle", "",
-             f"Made by `tiltbox sweep {args.sweep}` then",
-             f"`tools/nail_angle_report.py {' '.join(sys.argv[1:])}`.", "", description, "",
+             "Made by " + ", ".join(f"`tiltbox sweep {p}`" for p in args.sweep) + " then",
+             f"`tools/nail_angle_report.py {' '.join(sys.argv[1:])}`.", ""]
+    for p, d in zip(args.sweep, descriptions):
+        lines += [(f"{p}: " if len(args.sweep) > 1 else "") + d, ""]
+    lines += [
              "Angles are to the surface: 90 = perpendicular (D1), 57.5 = the paper's sigma_3 direction (D2),",
              "below 90 leaning upslope into the slope.", ""]
     if not by_angle:
@@ -98,17 +110,35 @@ def main():
     if began:
         lines += ["", "\\* the slope was already sliding as the tilt began: its failure angle is the slope it "
                   "settled at, an upper bound (result.json `failed_as_tilt_began`)."]
-    best = max(means, key=means.get)
+    # Rank by the paired change when every run has its seed's baseline, else by the mean.
+    paired = all(len(gains[a]) == len(by_angle[a]) for a in by_angle)
+    score = {a: statistics.mean(gains[a]) for a in by_angle} if paired else means
+    best = max(score, key=score.get)
+    seeds_at_best = ", ".join(str(s) for s in sorted(by_angle[best]))
     lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg"
-              + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "") + ")."]
+              + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "")
+              + f"; seed{'s' if len(by_angle[best]) > 1 else ''} {seeds_at_best})"
+              + (", ranked by the change against no nails, paired by seed." if paired else ".")]
+    all_seeds = {s for v in by_angle.values() for s in v}
+    on_every_seed = [a for a in by_angle if set(by_angle[a]) == all_seeds]
+    if len(all_seeds) > 1 and on_every_seed:
+        # The same ranking on the angles that every seed ran: no angle gains from its seed set.
+        best_common = max(on_every_seed, key=score.get)
+        lines.append(f"Among the angles run on every seed ({', '.join(f'{a:g}' for a in sorted(on_every_seed))}): "
+                     f"**{best_common:g} deg** ("
+                     + (f"{score[best_common]:+.2f} deg against no nails" if paired
+                        else f"mean failure angle {score[best_common]:.2f} deg") + ").")
     if max(len(v) for v in by_angle.values()) < 2:
         # One packing per angle: the curve cannot tell the nails' effect from the packing's scatter.
         lines.append("One packing seed per angle: this sweep does not measure the scatter between packings, so a "
                      "difference between angles smaller than that scatter is not resolved.")
     if sigma3 is not None:
-        lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band} "
-                     f"(from {args.stress}): the optimum is {best - sigma3:+.1f} deg from it.")
-    if not plot(by_angle, means, baseline, sigma3, out.with_suffix(".png")):
+        per_seed = "" if len(sigma3_by_seed) < 2 else (
+            " (" + ", ".join(f"seed {s}: {v:.1f}" for s, v in sorted(sigma3_by_seed.items())) + ")")
+        lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band}"
+                     f"{' on average' if per_seed else ''}{per_seed} "
+                     f"(from {', '.join(str(p) for p in args.stress)}): the optimum is {best - sigma3:+.1f} deg from it.")
+    if not plot(by_angle, means, baseline, sigma3, score if paired else None, out.with_suffix(".png")):
         print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "
               "Debian's /usr/bin/python3 has it once tools/setup has run", file=sys.stderr)
     else:
@@ -117,7 +147,9 @@ def main():
     print(f"wrote {out}")
 
 
-def plot(by_angle, means, baseline, sigma3, png):
+def plot(by_angle, means, baseline, sigma3, mean_change, png):
+    """Failure angle against nail angle; below it, with baselines for every run, the change
+    against no nails paired by seed (what the ranking uses)."""
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -125,20 +157,34 @@ def plot(by_angle, means, baseline, sigma3, png):
     except ImportError:  # the caller says so aloud: the plot is part of the page
         return False
     xs = sorted(by_angle)
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for s in sorted({s for v in by_angle.values() for s in v}):
+    seeds = sorted({s for v in by_angle.values() for s in v})
+    panels = 2 if mean_change is not None else 1
+    fig, axes = plt.subplots(panels, 1, figsize=(7, 4 * panels), sharex=True, squeeze=False)
+    ax = axes[0][0]
+    for s in seeds:
         pts = [(a, by_angle[a][s]) for a in xs if s in by_angle[a]]
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], ".", alpha=0.5, label=f"seed {s}")
-    ax.plot(xs, [means[a] for a in xs], "o-", color="black", label="mean over seeds")
-    ax.axvline(57.5, ls="--", color="grey", label="paper's sigma_3 (57.5)")
-    if sigma3 is not None:
-        ax.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], ".-" if len(seeds) > 1 else ".", alpha=0.5, label=f"seed {s}")
+    ax.plot(xs, [means[a] for a in xs], "o-", color="black", label="mean over the seeds run")
     if baseline:
-        b = statistics.mean(baseline.values())
-        ax.axhline(b, ls="-.", color="green", label=f"no nails ({b:.2f})")
-    ax.set_xlabel("nail angle to the surface (deg)")
+        for s in sorted(baseline):
+            ax.axhline(baseline[s], ls="-.", color="green", alpha=0.6,
+                       label=f"no nails, seed {s} ({baseline[s]:.2f})")
     ax.set_ylabel("failure angle (deg)")
-    ax.legend(fontsize=7)
+    if mean_change is not None:
+        bx = axes[1][0]
+        for s in seeds:
+            pts = [(a, by_angle[a][s] - baseline[s]) for a in xs if s in by_angle[a]]
+            bx.plot([p[0] for p in pts], [p[1] for p in pts], ".", alpha=0.5, label=f"seed {s}")
+        bx.plot(xs, [mean_change[a] for a in xs], "o-", color="black", label="mean change, paired by seed")
+        bx.axhline(0.0, color="green", ls="-.")
+        bx.set_ylabel("change against no nails (deg)")
+    for row in axes:
+        a = row[0]
+        a.axvline(57.5, ls="--", color="grey", label="paper's sigma_3 (57.5)")
+        if sigma3 is not None:
+            a.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
+        a.legend(fontsize=7)
+    axes[-1][0].set_xlabel("nail angle to the surface (deg)")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     return True

@@ -39,7 +39,7 @@ class NailAngleReportTest(unittest.TestCase):
             (root / f"none{seed}.json").write_text(json.dumps(
                 {"failure_angle_deg": angle, "overrides": [f"/packing/seed={seed}"]}))
         # sigma_1 at 37.5 deg to the surface in a band of two 5 cm rows: sigma_3 at 52.5.
-        (root / "stress.json").write_text(json.dumps({"analysis": {"at_failure": {
+        (root / "stress.json").write_text(json.dumps({"overrides": ["/packing/seed=1"], "analysis": {"at_failure": {
             "region_sigma1_to_surface_deg": 37.5, "rows": [{"depth_m": [0.0, 0.05]}, {"depth_m": [0.05, 0.1]}]}}}))
         return folder
 
@@ -60,12 +60,51 @@ class NailAngleReportTest(unittest.TestCase):
             # The seed whose slope slid as the tilt began is marked and explained.
             self.assertIn("| 0 | 2 | 1: 17.00*, 2: 19.00 | 18.00 |", text)
             self.assertIn("already sliding as the tilt began", text)
-            self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg, +0.50 deg against no nails)",
-                          text)
+            self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg, +0.50 deg against no nails; "
+                          "seeds 1, 2), ranked by the change against no nails, paired by seed.", text)
             self.assertIn("sigma_3 lies at 52.5 deg to the surface at failure in the cells' band down to 10.0 cm", text)
             self.assertIn("the optimum is -7.5 deg from it", text)
             # Two seeds per angle: no warning that one seed cannot resolve the scatter.
             self.assertNotIn("One packing seed per angle", text)
+
+    def test_angles_on_different_seeds_are_ranked_by_the_paired_change(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            # 60 deg ran on seed 2 alone, whose packing fails later with no nails (21.75 against
+            # 21.25): its mean, 22.10, beats 45 deg's 22.00, but its change, +0.35, loses to +0.50.
+            with open(folder / "results.csv", "a", newline="") as f:
+                csv.DictWriter(f, fieldnames=FIELDS).writerow(row(60.0, 2, 22.1))
+            # The second seed's stress: sigma_1 at 35.5 deg, sigma_3 at 54.5; the mean is 53.5.
+            (root / "stress2.json").write_text(json.dumps({"overrides": ["/packing/seed=2"], "analysis": {
+                "at_failure": {"region_sigma1_to_surface_deg": 35.5, "rows": [{"depth_m": [0.0, 0.1]}]}}}))
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
+                                "--stress", str(root / "stress.json"), str(root / "stress2.json")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            self.assertIn("| 60 | 1 | 2: 22.10 | 22.10 | 22.10-22.10 | +0.35; +0.35 to +0.35 |", text)
+            self.assertIn("Optimum: **45 deg**", text)
+            self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (+0.50 deg against no nails).", text)
+            self.assertIn("sigma_3 lies at 53.5 deg to the surface at failure in the cells' band down to 10.0 cm on "
+                          "average (seed 1: 52.5, seed 2: 54.5)", text)
+            self.assertIn("the optimum is -8.5 deg from it", text)
+
+    def test_without_baselines_the_mean_ranks(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            with open(folder / "results.csv", "a", newline="") as f:
+                csv.DictWriter(f, fieldnames=FIELDS).writerow(row(60.0, 2, 22.1))
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            self.assertIn("Optimum: **60 deg** to the surface (mean failure angle 22.10 deg; seed 2).", text)
+            self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (mean failure angle 22.00 deg).", text)
 
     def test_no_mark_without_a_run_that_slid_at_the_start(self):
         with tempfile.TemporaryDirectory() as tmp:
