@@ -7,6 +7,7 @@ sigma_3 direction of the unreinforced slope.
 
     tools/nail_angle_report.py runs/sweeps/nail-angle docs/nail-angle.md
         [--sweep SWEEP.json ...] [--baseline RESULT.json ...] [--stress RESULT.json ...]
+        [--validation docs/data/validation/results.csv]
 
 --sweep names the sweep files the runs came from (default: the D-case study); their
 descriptions head the page. Passes of the study that share its folder are collected into
@@ -16,6 +17,11 @@ of the same slope without nails, one per packing seed, made the same way as the 
 each nail run is compared with the one on its seed. --stress names unreinforced runs with an
 analysis block, one per seed: the principal stress at failure gives the measured sigma_1
 direction, and sigma_3 lies at 90 deg to it.
+
+--validation adds the validation's runs of the study's scenes as points where the sweep has
+none: D1 is the study's 90 deg and D2 its 57.5 deg, the same scene with the same settings
+(tools/validate runs Box2D as the sweep does, checkpointing each degree). Only rows of the
+sweep's engine, with the scene's own material and no other value varied, are taken.
 
 With baselines for every seed, the optimum is the angle with the largest mean change against
 no nails, paired by seed: angles run on different sets of seeds are then compared without the
@@ -32,6 +38,7 @@ import statistics
 import sys
 
 POINTER = "/reinforcement/nails/angle_to_surface_deg"
+SCENES = pathlib.Path(__file__).resolve().parents[1] / "scenes"  # the shipped scenes the validation runs
 
 
 def packing_seed(result):
@@ -42,6 +49,29 @@ def packing_seed(result):
     return int(json.loads(pathlib.Path(result["scene_file"]).read_text())["packing"]["seed"])
 
 
+def nail_angle_of_scene(case):
+    """The nails' angle to the surface in scenes/CASE.json, or None for a scene without nails."""
+    scene = json.loads((SCENES / f"{case}.json").read_text())
+    nails = scene.get("reinforcement", {}).get("nails")
+    return None if nails is None else (nails.get("angle_to_surface_deg", 90.0), scene.get("material"))
+
+
+def validation_points(paths, engines):
+    """(angle, seed) -> (failure angle, label) from validation tables: the finished runs of
+    the nail scenes as they ship (their own material, no value varied) on the given engines."""
+    points = {}
+    for path in paths:
+        for r in csv.DictReader(open(path)):
+            if r["engine"] not in engines or r["status"] != "completed" or not r["failure_angle_deg"]:
+                continue
+            varied = [k for k, v in r.items() if k and k.startswith("/") and k != "/material" and v]
+            scene = nail_angle_of_scene(r["scene"]) if (SCENES / f"{r['scene']}.json").exists() else None
+            if varied or scene is None or r["/material"] != scene[1]:
+                continue
+            points[(float(scene[0]), int(r["seed"]))] = (float(r["failure_angle_deg"]), r["label"])
+    return points
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("folder", type=pathlib.Path)
@@ -49,6 +79,7 @@ def main():
     parser.add_argument("--sweep", type=pathlib.Path, nargs="+", default=[pathlib.Path("scenes/sweeps/nail-angle.json")])
     parser.add_argument("--baseline", type=pathlib.Path, nargs="+", default=[])
     parser.add_argument("--stress", type=pathlib.Path, nargs="+", default=[])
+    parser.add_argument("--validation", type=pathlib.Path, nargs="+", default=[])
     args = parser.parse_args()
     folder, out = args.folder, args.out
 
@@ -77,6 +108,12 @@ def main():
             by_angle.setdefault(float(r[POINTER]), {})[int(r["seed"])] = float(r["failure_angle_deg"])
             if r.get("failed_as_tilt_began") == "true":
                 began.add((float(r[POINTER]), int(r["seed"])))
+    from_validation = {}  # (angle, seed) -> label of the validation run standing in
+    engines = {r["engine"] for r in rows}
+    for (a, seed), (angle, label) in validation_points(args.validation, engines).items():
+        if seed not in by_angle.get(a, {}):
+            by_angle.setdefault(a, {})[seed] = angle
+            from_validation[(a, seed)] = label
     lines = ["# Nail angle: failure angle against the installation angle", "",
              "Made by " + ", ".join(f"`tiltbox sweep {p}`" for p in args.sweep) + " then",
              f"`tools/nail_angle_report.py {' '.join(sys.argv[1:])}`.", ""]
@@ -104,12 +141,16 @@ def main():
               "|---|---|---|---|---|---|"]
     for a in sorted(by_angle):
         v, g = by_angle[a], gains[a]
-        per_seed = ", ".join(f"{s}: {v[s]:.2f}" + ("*" if (a, s) in began else "") for s in sorted(v))
+        per_seed = ", ".join(f"{s}: {v[s]:.2f}" + ("*" if (a, s) in began else "")
+                             + ("†" if (a, s) in from_validation else "") for s in sorted(v))
         change = f"{statistics.mean(g):+.2f}; {min(g):+.2f} to {max(g):+.2f}" if g else ""
         lines.append(f"| {a:g} | {len(v)} | {per_seed} | {means[a]:.2f} | {min(v.values()):.2f}-{max(v.values()):.2f} | {change} |")
     if began:
         lines += ["", "\\* the slope was already sliding as the tilt began: its failure angle is the slope it "
                   "settled at, an upper bound (result.json `failed_as_tilt_began`)."]
+    if from_validation:
+        lines += ["", "† the validation's run " + ", ".join(f"`{l}`" for l in sorted(from_validation.values()))
+                  + f" ({', '.join(str(p) for p in args.validation)}): the study's scene at that angle, run by tools/validate with the sweep's settings."]
     # Rank by the paired change when every run has its seed's baseline, else by the mean.
     paired = all(len(gains[a]) == len(by_angle[a]) for a in by_angle)
     score = {a: statistics.mean(gains[a]) for a in by_angle} if paired else means

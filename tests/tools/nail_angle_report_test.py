@@ -106,6 +106,49 @@ class NailAngleReportTest(unittest.TestCase):
             self.assertIn("Optimum: **60 deg** to the surface (mean failure angle 22.10 deg; seed 2).", text)
             self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (mean failure angle 22.00 deg).", text)
 
+    def test_validation_runs_fill_the_scenes_angles(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            fields = ["label", "scene", "engine", "seed", "/material", "status", "failure_angle_deg",
+                      "/reinforcement/nails/insertion"]
+            validation = [
+                # D2 ships at 57.5 deg with rods-paper: the sweep has no 57.5, so these two stand in.
+                {"label": "D2-box2d-seed1-material=rods-paper", "scene": "D2", "engine": "box2d", "seed": 1,
+                 "/material": "rods-paper", "status": "completed", "failure_angle_deg": 21.75},
+                {"label": "D2-box2d-seed2-material=rods-paper", "scene": "D2", "engine": "box2d", "seed": 2,
+                 "/material": "rods-paper", "status": "completed", "failure_angle_deg": 22.75},
+                # Not the study's runs: another material, a varied value, another engine.
+                {"label": "D2-box2d-seed1-material=rods-calibrated-II", "scene": "D2", "engine": "box2d", "seed": 1,
+                 "/material": "rods-calibrated-II", "status": "completed", "failure_angle_deg": 30.0},
+                {"label": "D2-box2d-seed2-material=rods-paper-insertion=push", "scene": "D2", "engine": "box2d",
+                 "seed": 2, "/material": "rods-paper", "status": "completed", "failure_angle_deg": 30.0,
+                 "/reinforcement/nails/insertion": "push"},
+                {"label": "D2-dem-seed2-material=rods-paper", "scene": "D2", "engine": "dem", "seed": 2,
+                 "/material": "rods-paper", "status": "completed", "failure_angle_deg": 30.0},
+                # D1 (90 deg) on seed 1: the sweep's own run (21.00) is kept.
+                {"label": "D1-box2d-seed1-material=rods-paper", "scene": "D1", "engine": "box2d", "seed": 1,
+                 "/material": "rods-paper", "status": "completed", "failure_angle_deg": 30.0},
+                # B1 has no nails.
+                {"label": "B1-box2d-seed1-material=rods-paper", "scene": "B1", "engine": "box2d", "seed": 1,
+                 "/material": "rods-paper", "status": "completed", "failure_angle_deg": 30.0}]
+            with open(root / "validation.csv", "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=fields)
+                w.writeheader()
+                w.writerows(validation)
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
+                                "--validation", str(root / "validation.csv")], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            # Against 21.25 / 21.75 without nails: +0.50 and +1.00.
+            self.assertIn("| 57.5 | 2 | 1: 21.75†, 2: 22.75† | 22.25 | 21.75-22.75 | +0.75; +0.50 to +1.00 |", text)
+            self.assertIn("| 90 | 2 | 1: 21.00, 2: 21.00 |", text)
+            self.assertIn("`D2-box2d-seed1-material=rods-paper`, `D2-box2d-seed2-material=rods-paper` (", text)
+            self.assertIn("Optimum: **57.5 deg**", text)
+            self.assertNotIn("30.00", text)
+
     def test_no_mark_without_a_run_that_slid_at_the_start(self):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
