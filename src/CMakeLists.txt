@@ -29,6 +29,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(tiltbox_analysis STATIC
   analysis/stress.cpp
+  analysis/strain.cpp
   analysis/slope_cells.cpp
   analysis/micromechanics.cpp
   analysis/reinforcement_loads.cpp

@@ -15,6 +15,7 @@ add_executable(tiltbox_tests
   adhesion_test.cpp
   slip_surface_test.cpp
   micromechanics_test.cpp
+  strain_test.cpp
   fuzz_regression_test.cpp
   freeze_test.cpp
   stability_test.cpp

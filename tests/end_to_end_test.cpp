@@ -234,10 +234,24 @@ TEST(EndToEnd, AnalysisWritesItsFilesAndLeavesTheRunUnchanged) {
                         "discs-failure.vtp", "contacts-failure.vtp", "contacts-failure.csv"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.file("an") + "/analysis/" + f)) << f;
   }
+  // The slide from failure to the end shears the band downhill: the upper discs move
+  // downslope over the lower, so the greatest extension leans upslope into the slope, a
+  // nail angle between 0 and 90 deg (45 deg plus half the dilatancy angle for simple shear
+  // parallel to the surface, strain_test.cpp), and the band's shear strain is positive.
+  const auto& slide = an["at_end"]["region_strain_increment"];
+  ASSERT_TRUE(slide.is_object()) << an["at_end"].dump();
+  EXPECT_GT(slide["shear_strain"].get<double>(), 0.0);
+  EXPECT_GT(slide["extension_nail_angle_deg"].get<double>(), 0.0);
+  EXPECT_LT(slide["extension_nail_angle_deg"].get<double>(), 90.0);
+  EXPECT_TRUE(an["at_start"]["region_strain_increment"].is_null()) << "no state is analysed before the start";
   std::ifstream cells(dir.file("an") + "/analysis/cells.csv");
   std::size_t lines = 0;
-  for (std::string line; std::getline(cells, line);) ++lines;
-  EXPECT_EQ(lines, 1 + 6 * an["states"].size());
+  std::string header;
+  ASSERT_TRUE(std::getline(cells, header));
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  EXPECT_NE(header.find("increment_extension_nail_angle_deg"), std::string::npos) << header;
+  for (std::string line; std::getline(cells, line); ++lines) EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns);
+  EXPECT_EQ(lines, 6 * an["states"].size());
 }
 
 TEST(EndToEnd, AnUnstableRunStopsWithADiagnosisAndKeepsWhatItWrote) {

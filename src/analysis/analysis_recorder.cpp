@@ -23,6 +23,13 @@ std::string fixed2(double v) {
 
 std::string opt_csv(const std::optional<double>& v) { return v ? exact(*v) : ""; }
 
+// A cell's strain columns: the greatest extension's axis as a nail angle, the shear and the
+// volumetric strain; blank where too few discs fix a strain.
+std::string strain_csv(const std::optional<StrainMeasure>& e) {
+  if (!e) return ",,";
+  return exact(e->extension_nail_angle_deg) + "," + exact(e->shear_strain()) + "," + exact(e->volumetric_strain());
+}
+
 std::vector<double> normalised_by_max(const std::vector<double>& v) {
   double m = 0.0;
   for (double x : v) m = std::max(m, x);
@@ -50,7 +57,8 @@ void write_contacts_csv(const std::string& path, const std::vector<Contact>& con
 const char* const kCellsHeader =
     "state,slope_deg,column,row,along0_m,along1_m,depth0_m,depth1_m,discs,contacts,sigma_xx_pa,sigma_yy_pa,"
     "sigma_xy_pa,sigma1_pa,sigma2_pa,sigma1_to_surface_deg,tau_over_sigma_surface_plane,mobilized_friction_deg,"
-    "mean_displacement_m";
+    "mean_displacement_m,extension_nail_angle_deg,shear_strain,volumetric_strain,increment_extension_nail_angle_deg,"
+    "increment_shear_strain,increment_volumetric_strain";
 const char* const kFabricHeader =
     "state,slope_deg,bin_deg,alpha_lo_deg,m_alpha,theta_lo_deg,n_theta,n_theta_over_max,tau_over_sigma_theta";
 const char* const kTurnoverHeader = "from_state,to_state,theta_lo_deg,theta_hi_deg,generated,lost";
@@ -66,7 +74,7 @@ const char* const kSectionsHeader = "state,slope_deg,kind,index,s_m,depth_m,axia
 // its length (5 mm on the D cases' 10 cm sheets, 7.5 mm on a 15 cm strip).
 constexpr int kInclusionSections = 20;
 // Names the recorder's part of a checkpoint, so bytes of anything else are refused.
-const char* const kStateTag = "analysis-recorder-1";
+const char* const kStateTag = "analysis-recorder-2";
 
 void put_contacts(BinaryWriter& out, const std::vector<Contact>& contacts) {
   out.put(static_cast<std::uint64_t>(contacts.size()));
@@ -206,9 +214,10 @@ void AnalysisRecorder::on_frame(const TiltFrame& frame) {
 }
 
 StateAnalysis AnalysisRecorder::analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now,
-                                         const std::string& label, double slope_deg, double box_deg) const {
+                                         const DiscSnapshot* before, const std::string& label, double slope_deg,
+                                         double box_deg) const {
   const AnalysisInputs in{contacts, now, start_discs_, surface_, scene_.box.length, scene_.rod_length,
-                          scene_.failure.threshold_m};
+                          scene_.failure.threshold_m, before};
   StateAnalysis a = analyse_state(scene_.analysis, in);
   a.label = label;
   a.slope_deg = slope_deg;
@@ -220,7 +229,10 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
   const auto wall_start = std::chrono::steady_clock::now();
   std::vector<Contact> contacts;
   frame.engine.contacts(contacts);
-  StateAnalysis a = analysed(contacts, frame.now, label, frame.record.slope_angle_deg, frame.record.box_angle_deg);
+  std::optional<DiscSnapshot> before;
+  if (previous_) before = previous_->discs;
+  StateAnalysis a = analysed(contacts, frame.now, before ? &*before : nullptr, label, frame.record.slope_angle_deg,
+                             frame.record.box_angle_deg);
   const std::string name = state_name(label, a.slope_deg);
 
   for (const CellMeasure& m : a.cells) {
@@ -231,7 +243,8 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
                     exact(m.stress.sigma(1, 1)) + "," + exact(0.5 * (m.stress.sigma(0, 1) + m.stress.sigma(1, 0))) +
                     "," + exact(m.stress.sigma1) + "," + exact(m.stress.sigma2) + "," +
                     exact(m.sigma1_to_surface_deg) + "," + exact(m.stress_ratio_surface_plane) + "," +
-                    opt_csv(m.mobilized_friction_deg) + "," + exact(m.mean_displacement_m));
+                    opt_csv(m.mobilized_friction_deg) + "," + exact(m.mean_displacement_m) + "," +
+                    strain_csv(m.strain_since_start) + "," + strain_csv(m.strain_increment));
   }
   for (std::size_t g = 0; g < a.scene_regions.size(); ++g) {
     const StressState& st = a.scene_regions[g];
@@ -280,7 +293,7 @@ void AnalysisRecorder::analyse(const TiltFrame& frame, const std::string& label)
   summary["state"] = name;
   if (has_inclusions_) summary["reinforcement"] = record_inclusions(frame, contacts, name);
   states_.push_back(summary);
-  KeptState kept{std::move(a), std::move(contacts), frame.now};
+  KeptState kept{std::move(a), std::move(contacts), frame.now, std::move(before)};
   if (label == "start") start_ = kept;
   if (label == "failure") failure_ = kept;
   if (label == "end") end_ = kept;
@@ -384,6 +397,8 @@ std::string AnalysisRecorder::save_state() const {
     out.put(a.box_deg);
     put_contacts(out, (*kept)->contacts);
     put_snapshot(out, (*kept)->discs);
+    out.put(static_cast<std::uint8_t>((*kept)->before.has_value()));
+    if ((*kept)->before) put_snapshot(out, *(*kept)->before);
   }
   return out.bytes();
 }
@@ -430,8 +445,13 @@ void AnalysisRecorder::load_state(const std::string& bytes, const std::string& s
         in.fail("a contact of a disc the model does not have");
       }
     }
-    StateAnalysis a = analysed(contacts, discs, label, slope_deg, box_deg);
-    *kept = KeptState{std::move(a), std::move(contacts), std::move(discs)};
+    std::optional<DiscSnapshot> before;
+    if (in.get<std::uint8_t>() != 0) {
+      before = get_snapshot(in);
+      if (before->size() != discs.size()) in.fail("an analysed state of another model");
+    }
+    StateAnalysis a = analysed(contacts, discs, before ? &*before : nullptr, label, slope_deg, box_deg);
+    *kept = KeptState{std::move(a), std::move(contacts), std::move(discs), std::move(before)};
   }
   if (!in.at_end()) in.fail("bytes after the analysis recorder's state");
   try {

@@ -41,11 +41,12 @@ class AnalysisRecorder {
     StateAnalysis analysis;
     std::vector<Contact> contacts;
     DiscSnapshot discs;
+    std::optional<DiscSnapshot> before;  ///< the state analysed before it: its strain increment
   };
 
   void open_tables(const std::vector<std::size_t>* keep_rows);
-  StateAnalysis analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now, const std::string& label,
-                         double slope_deg, double box_deg) const;
+  StateAnalysis analysed(const std::vector<Contact>& contacts, const DiscSnapshot& now, const DiscSnapshot* before,
+                         const std::string& label, double slope_deg, double box_deg) const;
   void analyse(const TiltFrame& frame, const std::string& label);
   /// The loads on the nails and strips (reinforcement_loads.h): table rows, and the
   /// state's summary.

@@ -53,6 +53,41 @@ double displacement_of(const DiscSnapshot& now, const DiscSnapshot& start, std::
   return (now.position[i] - start.position[i]).norm();
 }
 
+// The strains of one reference state (where the discs were) to `now`: per cell, per row and
+// over the whole band, each of the free discs whose centre lay there in `ref`.
+struct GroupStrains {
+  std::vector<std::optional<StrainMeasure>> cells, rows;
+  std::optional<StrainMeasure> region;
+};
+
+GroupStrains group_strains(const std::vector<SlopeCell>& cells, int rows, const DiscSnapshot& ref,
+                           const DiscSnapshot& now, const SurfaceLine& surface, const SlopeAxes& axes) {
+  struct Group {
+    std::vector<Vec2> before, after;
+    void add(const Vec2& b, const Vec2& a) {
+      before.push_back(b);
+      after.push_back(a);
+    }
+  };
+  std::vector<Group> by_cell(cells.size()), by_row(static_cast<std::size_t>(rows));
+  Group region;
+  for (std::size_t i = 0; i < ref.size() && i < now.size(); ++i) {
+    if (!ref.active[i] || !now.active[i] || ref.fixed[i] || now.fixed[i]) continue;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      if (!cells[k].contains(surface, ref.position[i])) continue;
+      by_cell[k].add(ref.position[i], now.position[i]);
+      by_row[static_cast<std::size_t>(cells[k].row)].add(ref.position[i], now.position[i]);
+      region.add(ref.position[i], now.position[i]);
+      break;
+    }
+  }
+  GroupStrains out;
+  for (const Group& g : by_cell) out.cells.push_back(best_fit_strain(g.before, g.after, axes));
+  for (const Group& g : by_row) out.rows.push_back(best_fit_strain(g.before, g.after, axes));
+  out.region = best_fit_strain(region.before, region.after, axes);
+  return out;
+}
+
 }  // namespace
 
 double contact_angle_deg(const Vec2& normal, const SlopeAxes& axes) {
@@ -116,10 +151,18 @@ StateAnalysis analyse_state(const AnalysisSpec& spec, const AnalysisInputs& in) 
     out.fabric.theta_stress_ratio.push_back(sn != 0.0 ? out.region.shear_on(n, t) / sn : 0.0);
   }
 
+  const GroupStrains since_start = group_strains(cells, spec.rows, in.start, in.now, in.surface, axes);
+  std::optional<GroupStrains> increment;
+  if (in.before) increment = group_strains(cells, spec.rows, *in.before, in.now, in.surface, axes);
+  out.region_strain_since_start = since_start.region;
+  if (increment) out.region_strain_increment = increment->region;
+
   std::vector<double> deformed, top_row;
   for (std::size_t k = 0; k < cells.size(); ++k) {
     CellMeasure m;
     m.cell = cells[k];
+    m.strain_since_start = since_start.cells[k];
+    if (increment) m.strain_increment = increment->cells[k];
     const SlopeCell& cell = cells[k];
     m.stress = region_stress(in.contacts, in.now, [&](const Vec2& p) { return cell.contains(in.surface, p); },
                              cell.area(), in.rod_length);
@@ -145,6 +188,8 @@ StateAnalysis analyse_state(const AnalysisSpec& spec, const AnalysisInputs& in) 
   for (int row = 0; row < spec.rows; ++row) {
     RowMeasure r;
     r.row = row;
+    r.strain_since_start = since_start.rows[static_cast<std::size_t>(row)];
+    if (increment) r.strain_increment = increment->rows[static_cast<std::size_t>(row)];
     MobilizedSums pooled;
     StressState mean_stress;
     std::vector<double> angles;
@@ -230,6 +275,7 @@ ContactTurnover contact_turnover(const std::vector<KeyedAngle>& before, const st
 
 nlohmann::json StateAnalysis::summary_json() const {
   auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+  auto strain = [](const std::optional<StrainMeasure>& v) { return v ? v->to_json() : nlohmann::json(); };
   nlohmann::json row_profile = nlohmann::json::array();
   for (const RowMeasure& r : rows) {
     row_profile.push_back({{"row", r.row},
@@ -237,7 +283,9 @@ nlohmann::json StateAnalysis::summary_json() const {
                            {"mean_mobilized_friction_deg", opt(r.mean_mobilized_friction_deg)},
                            {"pooled_mobilized_friction_deg", opt(r.pooled_mobilized_friction_deg)},
                            {"sigma1_to_surface_deg", r.sigma1_to_surface_deg},
-                           {"mean_displacement_m", r.mean_displacement_m}});
+                           {"mean_displacement_m", r.mean_displacement_m},
+                           {"strain_since_start", strain(r.strain_since_start)},
+                           {"strain_increment", strain(r.strain_increment)}});
   }
   return {{"label", label},
           {"rows", row_profile},
@@ -251,6 +299,8 @@ nlohmann::json StateAnalysis::summary_json() const {
           {"region_sigma1_to_surface_deg", region_sigma1_to_surface_deg},
           {"region_sigma1_pa", region.sigma1},
           {"region_sigma2_pa", region.sigma2},
+          {"region_strain_since_start", strain(region_strain_since_start)},
+          {"region_strain_increment", strain(region_strain_increment)},
           {"region_contacts", region_contacts.size()}};
 }
 

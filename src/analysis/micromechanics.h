@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/slope_cells.h"
+#include "analysis/strain.h"
 #include "analysis/stress.h"
 #include "core/engine.h"
 
@@ -31,6 +32,9 @@ struct CellMeasure {
   double stress_ratio_surface_plane = 0.0;  ///< tau / sigma_n on the plane parallel to the surface
   std::optional<double> mobilized_friction_deg;  ///< eq. 13; none without contacts
   double mean_displacement_m = 0.0;         ///< of the discs in the cell, since tilting began
+  /// Best-fit strain (strain.h) of the discs whose centres lay in the cell when tilting
+  /// began, and of those in it at the state analysed before this one (none for the first).
+  std::optional<StrainMeasure> strain_since_start, strain_increment;
 };
 
 /// One depth row of cells along the mid-slope (the paper's Fig. 6b: friction by depth).
@@ -41,6 +45,7 @@ struct RowMeasure {
   std::optional<double> pooled_mobilized_friction_deg;  ///< eq. 13 over all the row's contacts
   double sigma1_to_surface_deg = 0.0;                   ///< of the row's mean stress
   double mean_displacement_m = 0.0;                     ///< mean of the row's cells
+  std::optional<StrainMeasure> strain_since_start, strain_increment;  ///< over the row's discs
 };
 
 /// Histograms over the analysed region's disc-disc contacts; bins of `bin_deg` from 0
@@ -68,6 +73,7 @@ struct StateAnalysis {
   std::vector<StressState> scene_regions;  ///< the scene's own regions, in its order
   StressState region;     ///< all cells together
   double region_sigma1_to_surface_deg = 0.0;
+  std::optional<StrainMeasure> region_strain_since_start, region_strain_increment;  ///< all cells' discs
   Fabric fabric;
   /// Mean of the cells' phi_mo over the deformed cells (mean displacement >= the failure
   /// threshold), and F_S = tan(phi) / tan(that mean); none when no cell has deformed.
@@ -87,6 +93,8 @@ struct AnalysisInputs {
   const SurfaceLine& surface;
   double box_length = 0.0, rod_length = 0.0;
   double deformed_threshold_m = 0.0;
+  /// The state analysed before this one, for the strain increment; none for the first.
+  const DiscSnapshot* before = nullptr;
 };
 
 StateAnalysis analyse_state(const AnalysisSpec& spec, const AnalysisInputs& in);
