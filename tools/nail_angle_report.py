@@ -16,7 +16,10 @@ of the same slope without nails, one per packing seed, made the same way as the 
 (checkpoints included: on Box2D they change the broad phase's order, docs/checkpoints.md);
 each nail run is compared with the one on its seed. --stress names unreinforced runs with an
 analysis block, one per seed: the principal stress at failure gives the measured sigma_1
-direction, and sigma_3 lies at 90 deg to it.
+direction, and sigma_3 lies at 90 deg to it; where the run measured the discs' strain
+(docs/analysis.md), the axis of greatest extension during the slide (from failure to the end
+of the run) and over the last analysed degree before failure stands beside it, the soil-nail
+literature's optimum direction.
 
 --validation adds the validation's runs of the study's scenes as points where the sweep has
 none: D1 is the study's 90 deg and D2 its 57.5 deg, the same scene with the same settings
@@ -88,12 +91,19 @@ def main():
         r = json.loads(path.read_text())
         baseline[packing_seed(r)] = r["failure_angle_deg"]
     sigma3_by_seed, band = {}, ""  # packing seed -> sigma_3 to the surface at failure (deg)
+    # packing seed -> {span: (greatest extension as a nail angle, dilatancy)}, where measured
+    extension_by_seed = {}
     for path in args.stress:
         r = json.loads(path.read_text())
         at_failure = r.get("analysis", {}).get("at_failure", {})
         s1 = at_failure.get("region_sigma1_to_surface_deg")
         if s1 is not None:
             sigma3_by_seed[packing_seed(r)] = 90.0 - s1
+        spans = {"slide": r.get("analysis", {}).get("at_end", {}).get("region_strain_increment"),
+                 "before": at_failure.get("region_strain_increment")}
+        spans = {k: (v["extension_nail_angle_deg"], v.get("dilatancy_deg")) for k, v in spans.items() if v}
+        if spans:
+            extension_by_seed[packing_seed(r)] = spans
         cell_rows = at_failure.get("rows") or []
         if cell_rows:  # the region the stress is averaged over: the cells' band
             band = f" in the cells' band down to {100 * cell_rows[-1]['depth_m'][1]:.1f} cm"
@@ -179,7 +189,27 @@ def main():
         lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band}"
                      f"{' on average' if per_seed else ''}{per_seed} "
                      f"(from {', '.join(str(p) for p in args.stress)}): the optimum is {best - sigma3:+.1f} deg from it.")
-    if not plot(by_angle, means, baseline, sigma3, score if paired else None, out.with_suffix(".png")):
+    extension = None  # the mean over seeds of the slide's greatest extension, as a nail angle
+    slides = {s: v["slide"] for s, v in extension_by_seed.items() if "slide" in v}
+    if slides:
+        extension = statistics.mean(a for a, _ in slides.values())
+        def described(span):
+            parts = []
+            for s, v in sorted(extension_by_seed.items()):
+                if span in v:
+                    angle, psi = v[span]
+                    parts.append((f"seed {s}: " if len(extension_by_seed) > 1 else "") + f"{angle:.1f}"
+                                 + ("" if psi is None else f" (dilatancy {psi:.1f})"))
+            return ", ".join(parts)
+        lines.append("Its greatest extension (the best-fit strain of the band's discs, docs/analysis.md), the direction "
+                     "the soil-nail literature puts a nail along, lies at a nail angle of "
+                     f"{described('slide')} deg during the slide (from failure to the end of the run)"
+                     + (f" and {described('before')} deg over the last analysed degree before failure"
+                        if any("before" in v for v in extension_by_seed.values()) else "")
+                     + f": the optimum is {best - extension:+.1f} deg from the slide's"
+                     + (" mean" if len(slides) > 1 else "") + ".")
+    if not plot(by_angle, means, baseline, sigma3, score if paired else None, out.with_suffix(".png"),
+                extension):
         print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "
               "Debian's /usr/bin/python3 has it once tools/setup has run", file=sys.stderr)
     else:
@@ -188,7 +218,7 @@ def main():
     print(f"wrote {out}")
 
 
-def plot(by_angle, means, baseline, sigma3, mean_change, png):
+def plot(by_angle, means, baseline, sigma3, mean_change, png, extension=None):
     """Failure angle against nail angle; below it, with baselines for every run, the change
     against no nails paired by seed (what the ranking uses)."""
     try:
@@ -224,6 +254,8 @@ def plot(by_angle, means, baseline, sigma3, mean_change, png):
         a.axvline(57.5, ls="--", color="grey", label="paper's sigma_3 (57.5)")
         if sigma3 is not None:
             a.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
+        if extension is not None:
+            a.axvline(extension, ls=":", color="blue", label=f"greatest extension in the slide ({extension:.1f})")
         a.legend(fontsize=7)
     axes[-1][0].set_xlabel("nail angle to the surface (deg)")
     fig.tight_layout()

@@ -91,6 +91,28 @@ class NailAngleReportTest(unittest.TestCase):
             self.assertIn("sigma_3 lies at 53.5 deg to the surface at failure in the cells' band down to 10.0 cm on "
                           "average (seed 1: 52.5, seed 2: 54.5)", text)
             self.assertIn("the optimum is -8.5 deg from it", text)
+            self.assertNotIn("greatest extension", text)  # these runs measured no strain
+
+    def test_the_greatest_extension_stands_beside_sigma3(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            stress = json.loads((root / "stress.json").read_text())
+            # The slide stretches along 47 deg (dilating at 4 deg), the degree before at 51.
+            stress["analysis"]["at_end"] = {"region_strain_increment": {"extension_nail_angle_deg": 47.0,
+                                                                        "dilatancy_deg": 4.0}}
+            stress["analysis"]["at_failure"]["region_strain_increment"] = {"extension_nail_angle_deg": 51.0,
+                                                                           "dilatancy_deg": None}
+            (root / "stress.json").write_text(json.dumps(stress))
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
+                                "--stress", str(root / "stress.json")], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg during the slide (from failure to the end "
+                          "of the run) and 51.0 deg over the last analysed degree before failure: the optimum is "
+                          "-2.0 deg from the slide's.", text)
 
     def test_without_baselines_the_mean_ranks(self):
         with tempfile.TemporaryDirectory() as tmp:
