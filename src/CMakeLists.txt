@@ -54,7 +54,7 @@ target_link_libraries(tiltbox_engines PUBLIC tiltbox_core box2d::box2d OpenMP::O
 target_compile_options(tiltbox_engines PRIVATE ${TILTBOX_WARNINGS})
 tiltbox_precompile(tiltbox_engines)
 
-add_executable(tiltbox app/main.cpp app/progress.cpp app/shear_command.cpp app/sweep_command.cpp)
+add_executable(tiltbox app/main.cpp app/progress.cpp app/run_lock.cpp app/shear_command.cpp app/sweep_command.cpp)
 target_link_libraries(tiltbox PRIVATE tiltbox_engines tiltbox_analysis CLI11::CLI11)
 target_compile_options(tiltbox PRIVATE ${TILTBOX_WARNINGS})
 tiltbox_precompile(tiltbox)

@@ -1,7 +1,7 @@
 // `tiltbox sweep` (src/app/sweep_command.h): the expansion of a sweep file, its refusal of
 // bad files (exit code 2), the cluster scripts, the rows of a run that never fails and of one
-// that fails as the tilt begins, and a
-// sweep killed mid-way that resumes without redoing or losing a finished run.
+// that fails as the tilt begins, a sweep killed mid-way that resumes without redoing or
+// losing a finished run, and one writer per run folder (src/app/run_lock.h).
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <thread>
 #include <utility>
@@ -223,6 +225,61 @@ TEST(Sweep, AKilledSweepResumesWithoutRedoingOrLosingFinishedRuns) {
   // Collecting again reads the same runs and runs nothing.
   ASSERT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --collect"), 0);
   EXPECT_EQ(read_text(out + "/results.csv"), table);
+}
+
+// Holds a run folder's lock as another tiltbox run would (flock on OUT/.tiltbox.lock).
+class HeldFolder {
+ public:
+  explicit HeldFolder(const std::string& dir) {
+    fs::create_directories(dir);
+    fd_ = open((dir + "/.tiltbox.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    locked_ = fd_ >= 0 && flock(fd_, LOCK_EX | LOCK_NB) == 0;
+  }
+  ~HeldFolder() { release(); }
+  bool locked() const { return locked_; }
+  void release() {
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  int fd_ = -1;
+  bool locked_ = false;
+};
+
+TEST(RunFolderLock, ASecondRunIntoAFolderInUseIsRefusedBeforeItWritesAnything) {
+  test::TempDir dir("lock-run");
+  const std::string scene = test::write_scene(dir, test::small_scene());
+  const std::string out = dir.file("out");
+  HeldFolder other(out);
+  ASSERT_TRUE(other.locked());
+  const std::string log = dir.file("refused.log");
+  const int status = std::system((std::string(TILTBOX_BINARY) + " run " + scene + " --out " + out + " --cache-dir " +
+                                  dir.file("cache") + " --quiet > " + log + " 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string message = read_text(log);
+  EXPECT_NE(message.find(out + ": another tiltbox run is writing into this folder"), std::string::npos) << message;
+  EXPECT_EQ(count_lines(message), 1u) << message;
+  for (const char* f : {"series.csv", "series.csv.partial", "result.json"}) EXPECT_FALSE(fs::exists(out + "/" + f)) << f;
+  // Once the other run has ended (its lock gone with it), the folder is free again.
+  other.release();
+  EXPECT_EQ(run_cli("run " + scene + " --out " + out + " --cache-dir " + dir.file("cache") + " --quiet"), 0);
+  EXPECT_TRUE(fs::exists(out + "/result.json"));
+}
+
+TEST(RunFolderLock, ASweepSkipsARunThatAnotherProcessIsRunning) {
+  test::TempDir dir("lock-sweep");
+  const std::string run_dir = dir.file("out") + "/small-box2d-seed1-rate_deg_per_s=6.0";
+  HeldFolder other(run_dir);
+  ASSERT_TRUE(other.locked());
+  // Not started: no run.log, no result; the sweep ends unfinished (exit 1), not in error.
+  EXPECT_EQ(sweep_one_run(dir, test::small_scene()), 1);
+  EXPECT_FALSE(fs::exists(run_dir + "/run.log"));
+  EXPECT_FALSE(fs::exists(run_dir + "/result.json"));
+  other.release();
+  EXPECT_EQ(run_cli("sweep " + dir.file("sweep.json") + " --quiet"), 0);
+  EXPECT_NE(read_text(run_dir + "/result.json").find("\"status\": \"completed\""), std::string::npos);
 }
 
 }  // namespace

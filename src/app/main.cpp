@@ -22,6 +22,7 @@
 #include "core/lammps_export.h"
 #include "core/outputs.h"
 #include "core/packing_cache.h"
+#include "app/run_lock.h"
 #include "core/tilt_checkpoint.h"
 #include "core/tilt_test.h"
 #include "engines/engine_factory.h"
@@ -192,6 +193,11 @@ int run(const RunArgs& args) {
   const Scene scene = on_engine_clock(given, *engine);  // everything below sees the tilt that is run
   const std::string out_dir = args.out_dir.empty() ? "runs/" + scene.name + "-" + args.engine : args.out_dir;
   std::filesystem::create_directories(out_dir);
+  const RunLock lock(out_dir);  // held to the end of the run (run_lock.h)
+  if (!lock.held()) {
+    throw InputError(out_dir, "", "another tiltbox run is writing into this folder (it holds " + run_lock_file(out_dir) +
+                                      "): wait for it to end, or give this run another --out");
+  }
 
   const std::vector<std::string> caveats = engine->caveats();
   for (const std::string& caveat : caveats) std::cerr << "tiltbox: caveat: " << caveat << "\n";

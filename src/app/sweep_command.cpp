@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/run_lock.h"
 #include "core/errors.h"
 #include "core/json_reader.h"
 #include "core/outputs.h"
@@ -410,10 +411,26 @@ int run_sweep(const Sweep& sweep, SweepMode mode, int jobs, const std::string& t
     std::size_t next = 0, finished = 0;
     while (next < todo.size() || !running.empty()) {
       while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
-        const pid_t pid = start_run(*todo[next], sweep.out_dir, tiltbox);
+        const SweepRun& run = *todo[next++];
+        // Looked at again as it comes up: another sweep sharing the folder (or a cluster
+        // task) may have finished this run meanwhile, or be running it now.
+        const RunState now = outcome_of(run, sweep.out_dir).state;
+        const bool elsewhere = run_folder_in_use((fs::path(sweep.out_dir) / run.label).string());
+        if (now == RunState::Completed || now == RunState::Unstable || elsewhere) {
+          ++finished;
+          if (!quiet) {
+            std::cout << "[" << finished << "/" << todo.size() << "] " << run.label << ": "
+                      << (elsewhere ? "running in another process, skipped (collect once it ends)"
+                                    : "finished by another process meanwhile, not redone")
+                      << std::endl;
+          }
+          continue;
+        }
+        const pid_t pid = start_run(run, sweep.out_dir, tiltbox);
         if (pid < 0) throw std::runtime_error("sweep: cannot start a run (fork failed)");
-        running[pid] = todo[next++];
+        running[pid] = &run;
       }
+      if (running.empty()) break;  // the rest were finished or taken elsewhere
       int status = 0;
       const pid_t done = waitpid(-1, &status, 0);
       if (done < 0) break;
