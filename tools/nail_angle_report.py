@@ -17,9 +17,9 @@ of the same slope without nails, one per packing seed, made the same way as the 
 each nail run is compared with the one on its seed. --stress names unreinforced runs with an
 analysis block, one per seed: the principal stress at failure gives the measured sigma_1
 direction, and sigma_3 lies at 90 deg to it; where the run measured the discs' strain
-(docs/analysis.md), the axis of greatest extension during the slide (from failure to the end
-of the run) and over the last analysed degree before failure stands beside it, the soil-nail
-literature's optimum direction.
+(docs/analysis.md), the axis of greatest extension during the slide (the strain increment of
+the run's last analysed span, after failure) and over the last analysed span before failure
+stands beside it, the soil-nail literature's optimum direction.
 
 --validation adds the validation's runs of the study's scenes as points where the sweep has
 none: D1 is the study's 90 deg and D2 its 57.5 deg, the same scene with the same settings
@@ -203,8 +203,8 @@ def main():
             return ", ".join(parts)
         lines.append("Its greatest extension (the best-fit strain of the band's discs, docs/analysis.md), the direction "
                      "the soil-nail literature puts a nail along, lies at a nail angle of "
-                     f"{described('slide')} deg during the slide (from failure to the end of the run)"
-                     + (f" and {described('before')} deg over the last analysed degree before failure"
+                     f"{described('slide')} deg during the slide (its last analysed span, ending with the run)"
+                     + (f" and {described('before')} deg over the last analysed span up to failure"
                         if any("before" in v for v in extension_by_seed.values()) else "")
                      + f": the optimum is {best - extension:+.1f} deg from the slide's"
                      + (" mean" if len(slides) > 1 else "") + ".")

@@ -110,8 +110,8 @@ class NailAngleReportTest(unittest.TestCase):
                                 "--stress", str(root / "stress.json")], capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stderr)
             text = page.read_text()
-            self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg during the slide (from failure to the end "
-                          "of the run) and 51.0 deg over the last analysed degree before failure: the optimum is "
+            self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg during the slide (its last analysed span, "
+                          "ending with the run) and 51.0 deg over the last analysed span up to failure: the optimum is "
                           "-2.0 deg from the slide's.", text)
 
     def test_without_baselines_the_mean_ranks(self):
