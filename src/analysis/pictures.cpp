@@ -380,6 +380,19 @@ void draw_stress_cells(const std::string& path, const std::string& title, const 
       cairo_line_to(cr, cxp + len * std::cos(angle), cyp - len * std::sin(angle));
       cairo_stroke(cr);
     }
+    // The greatest extension since the state analysed before (strain.h), dashed, one length:
+    // the direction the soil-nail literature puts a nail along.
+    if (m.strain_increment && m.strain_increment->shear_strain() > 0.0) {
+      const double angle = deg_to_rad(m.strain_increment->extension_to_surface_deg);
+      const double dashes[] = {4.0, 3.0};
+      cairo_set_dash(cr, dashes, 2, 0.0);
+      cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
+      cairo_set_line_width(cr, 1.5);
+      cairo_move_to(cr, cxp - half * std::cos(angle), cyp + half * std::sin(angle));
+      cairo_line_to(cr, cxp + half * std::cos(angle), cyp - half * std::sin(angle));
+      cairo_stroke(cr);
+      cairo_set_dash(cr, nullptr, 0, 0.0);
+    }
     if (m.mobilized_friction_deg && m.cell.depth1 - m.cell.depth0 > 0.0) {
       c.text(x0 + 4, y1 - 4, format(*m.mobilized_friction_deg, 1), 12);
     }
@@ -387,7 +400,8 @@ void draw_stress_cells(const std::string& path, const std::string& title, const 
   c.text(left, 30, title, 20);
   colour_bar(c, left + 20, 60, 300, 14, format(phi_lo, 0), format(phi_hi, 0));
   c.text(left + 340, 74,
-         "mobilized friction (eq. 13, 0-40 deg); red: sigma1, blue: sigma2 (true angles); depth x" +
+         "mobilized friction (eq. 13, 0-40 deg); red: sigma1, blue: sigma2, dashed: greatest extension since the "
+         "state before (true angles); depth x" +
              format(exaggeration, 0) + "; slope " + format(surface.inclination_deg, 1) + " deg, box " +
              format(box.length, 2) + " m",
          15);
