@@ -16,15 +16,11 @@ of the same slope without nails, one per packing seed, made the same way as the 
 (checkpoints included: on Box2D they change the broad phase's order, docs/checkpoints.md);
 each nail run is compared with the one on its seed. --stress names unreinforced runs with an
 analysis block, one per seed: the principal stress at failure gives the measured sigma_1
-direction, and sigma_3 lies at 90 deg to it; where the run measured the discs' strain
-(docs/analysis.md), the axis of greatest extension during the slide (the strain increment of
-the run's last analysed span, after failure) and over the last analysed span before failure
-stands beside it, the soil-nail literature's optimum direction.
-
---validation adds the validation's runs of the study's scenes as points where the sweep has
-none: D1 is the study's 90 deg and D2 its 57.5 deg, the same scene with the same settings
-(tools/validate runs Box2D as the sweep does, checkpointing each degree). Only rows of the
-sweep's engine, with the scene's own material and no other value varied, are taken.
+direction, and sigma_3 lies at 90 deg to it. Where the run measured the discs' strain
+(docs/analysis.md), the axis of greatest extension stands beside it, the soil-nail
+literature's optimum direction: as the slope fails (the strain increment over the last
+analysed span up to the failure record) and over the whole run (the strain since tilting
+began, at its end, the slide included).
 
 With baselines for every seed, the optimum is the angle with the largest mean change against
 no nails, paired by seed: angles run on different sets of seeds are then compared without the
@@ -99,8 +95,8 @@ def main():
         s1 = at_failure.get("region_sigma1_to_surface_deg")
         if s1 is not None:
             sigma3_by_seed[packing_seed(r)] = 90.0 - s1
-        spans = {"slide": r.get("analysis", {}).get("at_end", {}).get("region_strain_increment"),
-                 "before": at_failure.get("region_strain_increment")}
+        spans = {"failing": at_failure.get("region_strain_increment"),
+                 "whole": r.get("analysis", {}).get("at_end", {}).get("region_strain_since_start")}
         spans = {k: (v["extension_nail_angle_deg"], v.get("dilatancy_deg")) for k, v in spans.items() if v}
         if spans:
             extension_by_seed[packing_seed(r)] = spans
@@ -189,10 +185,11 @@ def main():
         lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band}"
                      f"{' on average' if per_seed else ''}{per_seed} "
                      f"(from {', '.join(str(p) for p in args.stress)}): the optimum is {best - sigma3:+.1f} deg from it.")
-    extension = None  # the mean over seeds of the slide's greatest extension, as a nail angle
-    slides = {s: v["slide"] for s, v in extension_by_seed.items() if "slide" in v}
-    if slides:
-        extension = statistics.mean(a for a, _ in slides.values())
+    extension = None  # the mean over seeds of the greatest extension as the slope fails, as a nail angle
+    failing = {s: v["failing"] for s, v in extension_by_seed.items() if "failing" in v}
+    if failing:
+        extension = statistics.mean(a for a, _ in failing.values())
+
         def described(span):
             parts = []
             for s, v in sorted(extension_by_seed.items()):
@@ -203,11 +200,11 @@ def main():
             return ", ".join(parts)
         lines.append("Its greatest extension (the best-fit strain of the band's discs, docs/analysis.md), the direction "
                      "the soil-nail literature puts a nail along, lies at a nail angle of "
-                     f"{described('slide')} deg during the slide (its last analysed span, ending with the run)"
-                     + (f" and {described('before')} deg over the last analysed span up to failure"
-                        if any("before" in v for v in extension_by_seed.values()) else "")
-                     + f": the optimum is {best - extension:+.1f} deg from the slide's"
-                     + (" mean" if len(slides) > 1 else "") + ".")
+                     f"{described('failing')} deg as the slope fails (the last analysed span up to failure)"
+                     + (f" and {described('whole')} deg over the whole run (since tilting began, the slide included)"
+                        if any("whole" in v for v in extension_by_seed.values()) else "")
+                     + f": the optimum is {best - extension:+.1f} deg from the first"
+                     + (" (its mean over seeds)" if len(failing) > 1 else "") + ".")
     if not plot(by_angle, means, baseline, sigma3, score if paired else None, out.with_suffix(".png"),
                 extension):
         print(f"nail_angle_report: no plot: this python ({sys.executable}) has no matplotlib; "
@@ -255,7 +252,7 @@ def plot(by_angle, means, baseline, sigma3, mean_change, png, extension=None):
         if sigma3 is not None:
             a.axvline(sigma3, ls=":", color="red", label=f"measured sigma_3 ({sigma3:.1f})")
         if extension is not None:
-            a.axvline(extension, ls=":", color="blue", label=f"greatest extension in the slide ({extension:.1f})")
+            a.axvline(extension, ls=":", color="blue", label=f"greatest extension as it fails ({extension:.1f})")
         a.legend(fontsize=7)
     axes[-1][0].set_xlabel("nail angle to the surface (deg)")
     fig.tight_layout()

@@ -388,8 +388,9 @@ void draw_stress_cells(const std::string& path, const std::string& title, const 
       cairo_set_dash(cr, dashes, 2, 0.0);
       cairo_set_source_rgb(cr, 0.0, 0.0, 0.0);
       cairo_set_line_width(cr, 1.5);
-      cairo_move_to(cr, cxp - half * std::cos(angle), cyp + half * std::sin(angle));
-      cairo_line_to(cr, cxp + half * std::cos(angle), cyp - half * std::sin(angle));
+      const double len = 0.5 * half;  // inside the cell at any angle
+      cairo_move_to(cr, cxp - len * std::cos(angle), cyp + len * std::sin(angle));
+      cairo_line_to(cr, cxp + len * std::cos(angle), cyp - len * std::sin(angle));
       cairo_stroke(cr);
       cairo_set_dash(cr, nullptr, 0, 0.0);
     }

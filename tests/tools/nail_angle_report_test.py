@@ -98,11 +98,11 @@ class NailAngleReportTest(unittest.TestCase):
             root = pathlib.Path(tmp)
             folder = self.make(root)
             stress = json.loads((root / "stress.json").read_text())
-            # The slide stretches along 47 deg (dilating at 4 deg), the degree before at 51.
-            stress["analysis"]["at_end"] = {"region_strain_increment": {"extension_nail_angle_deg": 47.0,
-                                                                        "dilatancy_deg": 4.0}}
-            stress["analysis"]["at_failure"]["region_strain_increment"] = {"extension_nail_angle_deg": 51.0,
-                                                                           "dilatancy_deg": None}
+            # As it fails the band stretches along 47 deg (dilating at 4 deg); over the whole run along 51.
+            stress["analysis"]["at_failure"]["region_strain_increment"] = {"extension_nail_angle_deg": 47.0,
+                                                                           "dilatancy_deg": 4.0}
+            stress["analysis"]["at_end"] = {"region_strain_since_start": {"extension_nail_angle_deg": 51.0,
+                                                                          "dilatancy_deg": None}}
             (root / "stress.json").write_text(json.dumps(stress))
             page = root / "page.md"
             r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
@@ -110,9 +110,9 @@ class NailAngleReportTest(unittest.TestCase):
                                 "--stress", str(root / "stress.json")], capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stderr)
             text = page.read_text()
-            self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg during the slide (its last analysed span, "
-                          "ending with the run) and 51.0 deg over the last analysed span up to failure: the optimum is "
-                          "-2.0 deg from the slide's.", text)
+            self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg as the slope fails (the last analysed span "
+                          "up to failure) and 51.0 deg over the whole run (since tilting began, the slide included): "
+                          "the optimum is -2.0 deg from the first.", text)
 
     def test_without_baselines_the_mean_ranks(self):
         with tempfile.TemporaryDirectory() as tmp:
