@@ -181,10 +181,10 @@ def main():
                      "difference between angles smaller than that scatter is not resolved.")
     if sigma3 is not None:
         per_seed = "" if len(sigma3_by_seed) < 2 else (
-            " (" + ", ".join(f"seed {s}: {v:.1f}" for s, v in sorted(sigma3_by_seed.items())) + ")")
+            ", ".join(f"seed {s}: {v:.1f}" for s, v in sorted(sigma3_by_seed.items())) + "; ")
         lines.append(f"The unreinforced slope's sigma_3 lies at {sigma3:.1f} deg to the surface at failure{band}"
-                     f"{' on average' if per_seed else ''}{per_seed} "
-                     f"(from {', '.join(str(p) for p in args.stress)}): the optimum is {best - sigma3:+.1f} deg from it.")
+                     f"{' on average' if per_seed else ''} "
+                     f"({per_seed}from {', '.join(str(p) for p in args.stress)}): the optimum is {best - sigma3:+.1f} deg from it.")
     extension = None  # the mean over seeds of the greatest extension as the slope fails, as a nail angle
     failing = {s: v["failing"] for s, v in extension_by_seed.items() if "failing" in v}
     if failing:

@@ -89,7 +89,7 @@ class NailAngleReportTest(unittest.TestCase):
             self.assertIn("Optimum: **45 deg**", text)
             self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (+0.50 deg against no nails).", text)
             self.assertIn("sigma_3 lies at 53.5 deg to the surface at failure in the cells' band down to 10.0 cm on "
-                          "average (seed 1: 52.5, seed 2: 54.5)", text)
+                          "average (seed 1: 52.5, seed 2: 54.5; from ", text)
             self.assertIn("the optimum is -8.5 deg from it", text)
             self.assertNotIn("greatest extension", text)  # these runs measured no strain
 
