@@ -1,5 +1,6 @@
 #include "analysis/strain.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>

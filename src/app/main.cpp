@@ -14,6 +14,7 @@
 
 #include "analysis/analysis_recorder.h"
 #include "app/progress.h"
+#include "app/run_lock.h"
 #include "app/shear_command.h"
 #include "app/sweep_command.h"
 #include "core/direct_shear.h"
@@ -22,7 +23,6 @@
 #include "core/lammps_export.h"
 #include "core/outputs.h"
 #include "core/packing_cache.h"
-#include "app/run_lock.h"
 #include "core/tilt_checkpoint.h"
 #include "core/tilt_test.h"
 #include "engines/engine_factory.h"

@@ -2,11 +2,12 @@
 
 #include <cerrno>
 #include <cstring>
-#include <stdexcept>
 
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
+
+#include "core/errors.h"
 
 namespace tiltbox {
 
@@ -15,12 +16,13 @@ std::string run_lock_file(const std::string& dir) { return dir + "/.tiltbox.lock
 RunLock::RunLock(const std::string& dir) {
   const std::string file = run_lock_file(dir);
   fd_ = open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open " + file + ": " + std::strerror(errno));
+  // A folder the run cannot write into is the user's to fix: bad input, exit 2.
+  if (fd_ < 0) throw InputError(dir, "", "cannot create the run's lock file " + file + ": " + std::strerror(errno));
   if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     close(fd_);
     fd_ = -1;
-    if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + file + ": " + std::strerror(err));
+    if (err != EWOULDBLOCK) throw InputError(dir, "", "cannot lock " + file + ": " + std::strerror(err));
   }
 }
 

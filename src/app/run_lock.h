@@ -11,7 +11,8 @@ namespace tiltbox {
 
 class RunLock {
  public:
-  /// Takes the lock of folder `dir` (which must exist). Not `held()` if another process has it.
+  /// Takes the lock of folder `dir` (which must exist). Not `held()` if another process has
+  /// it; an InputError if the lock file cannot be made (a folder the run cannot write into).
   explicit RunLock(const std::string& dir);
   ~RunLock();
   RunLock(const RunLock&) = delete;
