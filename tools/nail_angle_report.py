@@ -160,21 +160,32 @@ def main():
     # Rank by the paired change when every run has its seed's baseline, else by the mean.
     paired = all(len(gains[a]) == len(by_angle[a]) for a in by_angle)
     score = {a: statistics.mean(gains[a]) for a in by_angle} if paired else means
-    best = max(score, key=score.get)
-    seeds_at_best = ", ".join(str(s) for s in sorted(by_angle[best]))
-    lines += ["", f"Optimum: **{best:g} deg** to the surface (mean failure angle {means[best]:.2f} deg"
-              + (f", {statistics.mean(gains[best]):+.2f} deg against no nails" if gains[best] else "")
-              + f"; seed{'s' if len(by_angle[best]) > 1 else ''} {seeds_at_best})"
-              + (", ranked by the change against no nails, paired by seed." if paired else ".")]
     all_seeds = {s for v in by_angle.values() for s in v}
     on_every_seed = [a for a in by_angle if set(by_angle[a]) == all_seeds]
-    if len(all_seeds) > 1 and on_every_seed:
-        # The same ranking on the angles that every seed ran: no angle gains from its seed set.
-        best_common = max(on_every_seed, key=score.get)
-        lines.append(f"Among the angles run on every seed ({', '.join(f'{a:g}' for a in sorted(on_every_seed))}): "
-                     f"**{best_common:g} deg** ("
-                     + (f"{score[best_common]:+.2f} deg against no nails" if paired
-                        else f"mean failure angle {score[best_common]:.2f} deg") + ").")
+    # With angles run on different seed sets, the fair optimum is among those every seed ran;
+    # the best of all angles (some on fewer seeds) is named beside it.
+    candidates = on_every_seed if len(all_seeds) > 1 and on_every_seed else list(by_angle)
+    best = max(candidates, key=score.get)
+    best_any = max(by_angle, key=score.get)
+
+    def stated(a):
+        seeds = ", ".join(str(s) for s in sorted(by_angle[a]))
+        return (f"mean failure angle {means[a]:.2f} deg"
+                + (f", {statistics.mean(gains[a]):+.2f} deg against no nails" if gains[a] else "")
+                + f"; seed{'s' if len(by_angle[a]) > 1 else ''} {seeds}")
+    lines += ["", f"Optimum: **{best:g} deg** to the surface ({stated(best)})"
+              + (f", the best of the angles run on every seed ({', '.join(f'{a:g}' for a in sorted(on_every_seed))})"
+                 if candidates is on_every_seed and len(on_every_seed) < len(by_angle) else "")
+              + (", ranked by the change against no nails, paired by seed." if paired else ".")]
+    if best_any != best:
+        lines.append(f"Of all angles, some run on fewer seeds: {best_any:g} deg ({stated(best_any)}).")
+    spreads = [max(g) - min(g) for g in gains.values() if len(g) > 1]
+    if paired and spreads and len(candidates) > 1:
+        between = max(score[a] for a in candidates) - min(score[a] for a in candidates)
+        if max(spreads) > between:
+            # The packings disagree more at one angle than the angles do on average.
+            lines.append(f"Not resolved: the change at one angle differs between seeds by up to {max(spreads):.2f} deg, "
+                         f"more than the mean changes of any two of these angles ({between:.2f} deg apart).")
     if max(len(v) for v in by_angle.values()) < 2:
         # One packing per angle: the curve cannot tell the nails' effect from the packing's scatter.
         lines.append("One packing seed per angle: this sweep does not measure the scatter between packings, so a "

@@ -64,8 +64,10 @@ class NailAngleReportTest(unittest.TestCase):
                           "seeds 1, 2), ranked by the change against no nails, paired by seed.", text)
             self.assertIn("sigma_3 lies at 52.5 deg to the surface at failure in the cells' band down to 10.0 cm", text)
             self.assertIn("the optimum is -7.5 deg from it", text)
-            # Two seeds per angle: no warning that one seed cannot resolve the scatter.
+            # Two seeds per angle: no warning that one seed cannot resolve the scatter; the seeds
+            # differ by at most 1.50 deg at one angle, the angles' means by 4.00: resolved.
             self.assertNotIn("One packing seed per angle", text)
+            self.assertNotIn("Not resolved", text)
 
     def test_angles_on_different_seeds_are_ranked_by_the_paired_change(self):
         with tempfile.TemporaryDirectory() as tmp:
@@ -86,8 +88,10 @@ class NailAngleReportTest(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             text = page.read_text()
             self.assertIn("| 60 | 1 | 2: 22.10 | 22.10 | 22.10-22.10 | +0.35; +0.35 to +0.35 |", text)
-            self.assertIn("Optimum: **45 deg**", text)
-            self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (+0.50 deg against no nails).", text)
+            self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg, +0.50 deg against no nails; "
+                          "seeds 1, 2), the best of the angles run on every seed (0, 45, 90), ranked by the change "
+                          "against no nails, paired by seed.", text)
+            self.assertNotIn("Of all angles", text)  # 60 deg's +0.35 does not beat it either
             self.assertIn("sigma_3 lies at 53.5 deg to the surface at failure in the cells' band down to 10.0 cm on "
                           "average (seed 1: 52.5, seed 2: 54.5; from ", text)
             self.assertIn("the optimum is -8.5 deg from it", text)
@@ -114,6 +118,30 @@ class NailAngleReportTest(unittest.TestCase):
                           "up to failure) and 51.0 deg over the whole run (since tilting began, the slide included): "
                           "the optimum is -2.0 deg from the first.", text)
 
+    def test_seeds_disagreeing_more_than_the_angles_is_said(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            folder = self.make(root)
+            # 0 deg made to fail at 21.0 and 23.5 deg: changes -0.25 and +1.75 against 21.25 / 21.75.
+            with open(folder / "results.csv") as f:
+                rows = list(csv.DictReader(f))
+            for r in rows:
+                if r[POINTER] == "0.0":
+                    r["failure_angle_deg"] = "21.0" if r["seed"] == "1" else "23.5"
+            with open(folder / "results.csv", "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=FIELDS)
+                w.writeheader()
+                w.writerows(rows)
+            page = root / "page.md"
+            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                                "--baseline", str(root / "none1.json"), str(root / "none2.json")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            text = page.read_text()
+            # 0 deg: -0.25 and +1.75, 2.00 apart; the means run from -0.50 (90) to +0.75 (0): 1.25.
+            self.assertIn("Not resolved: the change at one angle differs between seeds by up to 2.00 deg, more than "
+                          "the mean changes of any two of these angles (1.25 deg apart).", text)
+
     def test_without_baselines_the_mean_ranks(self):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
@@ -125,8 +153,10 @@ class NailAngleReportTest(unittest.TestCase):
                                capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stderr)
             text = page.read_text()
-            self.assertIn("Optimum: **60 deg** to the surface (mean failure angle 22.10 deg; seed 2).", text)
-            self.assertIn("Among the angles run on every seed (0, 45, 90): **45 deg** (mean failure angle 22.00 deg).", text)
+            # Seed 2's packing alone fails later: its one angle must not win over angles both seeds ran.
+            self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg; seeds 1, 2), the best of "
+                          "the angles run on every seed (0, 45, 90).", text)
+            self.assertIn("Of all angles, some run on fewer seeds: 60 deg (mean failure angle 22.10 deg; seed 2).", text)
 
     def test_validation_runs_fill_the_scenes_angles(self):
         with tempfile.TemporaryDirectory() as tmp:
