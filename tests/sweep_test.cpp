@@ -232,7 +232,7 @@ class HeldFolder {
  public:
   explicit HeldFolder(const std::string& dir) {
     fs::create_directories(dir);
-    fd_ = open((dir + "/.tiltbox.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    fd_ = open((dir + "/.tiltbox.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);  // not handed to the runs it tests
     locked_ = fd_ >= 0 && flock(fd_, LOCK_EX | LOCK_NB) == 0;
   }
   ~HeldFolder() { release(); }
