@@ -48,9 +48,13 @@ def packing_seed(result):
     return int(json.loads(pathlib.Path(result["scene_file"]).read_text())["packing"]["seed"])
 
 
-def nail_angle_of_scene(case):
-    """The nails' angle to the surface in scenes/CASE.json, or None for a scene without nails."""
-    scene = json.loads((SCENES / f"{case}.json").read_text())
+def shipped_nails(case):
+    """(nail angle to the surface, material) of scenes/CASE.json as it ships; None for a scene
+    that has no nails or is not shipped."""
+    path = SCENES / f"{case}.json"
+    if not path.exists():
+        return None
+    scene = json.loads(path.read_text())
     nails = scene.get("reinforcement", {}).get("nails")
     return None if nails is None else (nails.get("angle_to_surface_deg", 90.0), scene.get("material"))
 
@@ -64,10 +68,11 @@ def validation_points(paths, engines):
             if r["engine"] not in engines or r["status"] != "completed" or not r["failure_angle_deg"]:
                 continue
             varied = [k for k, v in r.items() if k and k.startswith("/") and k != "/material" and v]
-            scene = nail_angle_of_scene(r["scene"]) if (SCENES / f"{r['scene']}.json").exists() else None
-            if varied or scene is None or r["/material"] != scene[1]:
+            shipped = shipped_nails(r["scene"])
+            if varied or shipped is None or r["/material"] != shipped[1]:
                 continue
-            points[(float(scene[0]), int(r["seed"]))] = (float(r["failure_angle_deg"]), r["label"])
+            angle, _ = shipped
+            points[(float(angle), int(r["seed"]))] = (float(r["failure_angle_deg"]), r["label"])
     return points
 
 

@@ -23,17 +23,30 @@ def row(angle, seed, failure, began=False):
             "held_to_slope_deg": "", "failed_as_tilt_began": "true" if began else "false"}
 
 
+def write_rows(folder, rows):
+    with open(folder / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def read_rows(folder):
+    with open(folder / "results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def add_row(folder, r):
+    with open(folder / "results.csv", "a", newline="") as f:
+        csv.DictWriter(f, fieldnames=FIELDS).writerow(r)
+
+
 class NailAngleReportTest(unittest.TestCase):
     def make(self, root):
         folder = root / "sweep"
         folder.mkdir()
-        rows = [row(0.0, 1, 17.0, began=True), row(0.0, 2, 19.0),
-                row(45.0, 1, 21.5), row(45.0, 2, 22.5),
-                row(90.0, 1, 21.0), row(90.0, 2, 21.0)]
-        with open(folder / "results.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=FIELDS)
-            w.writeheader()
-            w.writerows(rows)
+        write_rows(folder, [row(0.0, 1, 17.0, began=True), row(0.0, 2, 19.0),
+                            row(45.0, 1, 21.5), row(45.0, 2, 22.5),
+                            row(90.0, 1, 21.0), row(90.0, 2, 21.0)])
         (root / "sweep.json").write_text(json.dumps({"description": "synthetic study"}))
         for seed, angle in ((1, 21.25), (2, 21.75)):
             (root / f"none{seed}.json").write_text(json.dumps(
@@ -43,16 +56,23 @@ class NailAngleReportTest(unittest.TestCase):
             "region_sigma1_to_surface_deg": 37.5, "rows": [{"depth_m": [0.0, 0.05]}, {"depth_m": [0.05, 0.1]}]}}}))
         return folder
 
+    def report(self, root, folder, *options):
+        """The page the report writes for `folder` with the synthetic sweep file and `options`."""
+        page = root / "page.md"
+        r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
+                            *map(str, options)], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return page.read_text()
+
+    @staticmethod
+    def baselines(root):
+        return ["--baseline", root / "none1.json", root / "none2.json"]
+
     def test_table_optimum_change_and_sigma3(self):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
             folder = self.make(root)
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
-                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
-                                "--stress", str(root / "stress.json")], capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            text = self.report(root, folder, *self.baselines(root), "--stress", root / "stress.json")
             self.assertIn("synthetic study", text)
             # Means over seeds, ranges, and the change paired by seed against 21.25 / 21.75.
             self.assertIn("| 45 | 2 | 1: 21.50, 2: 22.50 | 22.00 | 21.50-22.50 | +0.50; +0.25 to +0.75 |", text)
@@ -75,18 +95,12 @@ class NailAngleReportTest(unittest.TestCase):
             folder = self.make(root)
             # 60 deg ran on seed 2 alone, whose packing fails later with no nails (21.75 against
             # 21.25): its mean, 22.10, beats 45 deg's 22.00, but its change, +0.35, loses to +0.50.
-            with open(folder / "results.csv", "a", newline="") as f:
-                csv.DictWriter(f, fieldnames=FIELDS).writerow(row(60.0, 2, 22.1))
+            add_row(folder, row(60.0, 2, 22.1))
             # The second seed's stress: sigma_1 at 35.5 deg, sigma_3 at 54.5; the mean is 53.5.
             (root / "stress2.json").write_text(json.dumps({"overrides": ["/packing/seed=2"], "analysis": {
                 "at_failure": {"region_sigma1_to_surface_deg": 35.5, "rows": [{"depth_m": [0.0, 0.1]}]}}}))
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
-                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
-                                "--stress", str(root / "stress.json"), str(root / "stress2.json")],
-                               capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            text = self.report(root, folder, *self.baselines(root),
+                               "--stress", root / "stress.json", root / "stress2.json")
             self.assertIn("| 60 | 1 | 2: 22.10 | 22.10 | 22.10-22.10 | +0.35; +0.35 to +0.35 |", text)
             self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg, +0.50 deg against no nails; "
                           "seeds 1, 2), the best of the angles run on every seed (0, 45, 90), ranked by the change "
@@ -108,12 +122,7 @@ class NailAngleReportTest(unittest.TestCase):
             stress["analysis"]["at_end"] = {"region_strain_since_start": {"extension_nail_angle_deg": 51.0,
                                                                           "dilatancy_deg": None}}
             (root / "stress.json").write_text(json.dumps(stress))
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
-                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
-                                "--stress", str(root / "stress.json")], capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            text = self.report(root, folder, *self.baselines(root), "--stress", root / "stress.json")
             self.assertIn("lies at a nail angle of 47.0 (dilatancy 4.0) deg as the slope fails (the last analysed span "
                           "up to failure) and 51.0 deg over the whole run (since tilting began, the slide included): "
                           "the optimum is -2.0 deg from the first.", text)
@@ -123,21 +132,12 @@ class NailAngleReportTest(unittest.TestCase):
             root = pathlib.Path(tmp)
             folder = self.make(root)
             # 0 deg made to fail at 21.0 and 23.5 deg: changes -0.25 and +1.75 against 21.25 / 21.75.
-            with open(folder / "results.csv") as f:
-                rows = list(csv.DictReader(f))
+            rows = read_rows(folder)
             for r in rows:
                 if r[POINTER] == "0.0":
                     r["failure_angle_deg"] = "21.0" if r["seed"] == "1" else "23.5"
-            with open(folder / "results.csv", "w", newline="") as f:
-                w = csv.DictWriter(f, fieldnames=FIELDS)
-                w.writeheader()
-                w.writerows(rows)
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
-                                "--baseline", str(root / "none1.json"), str(root / "none2.json")],
-                               capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            write_rows(folder, rows)
+            text = self.report(root, folder, *self.baselines(root))
             # 0 deg: -0.25 and +1.75, 2.00 apart; the means run from -0.50 (90) to +0.75 (0): 1.25.
             self.assertIn("Not resolved: the change at one angle differs between seeds by up to 2.00 deg, more than "
                           "the mean changes of any two of these angles (1.25 deg apart).", text)
@@ -146,13 +146,8 @@ class NailAngleReportTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
             folder = self.make(root)
-            with open(folder / "results.csv", "a", newline="") as f:
-                csv.DictWriter(f, fieldnames=FIELDS).writerow(row(60.0, 2, 22.1))
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json")],
-                               capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            add_row(folder, row(60.0, 2, 22.1))
+            text = self.report(root, folder)
             # Seed 2's packing alone fails later: its one angle must not win over angles both seeds ran.
             self.assertIn("Optimum: **45 deg** to the surface (mean failure angle 22.00 deg; seeds 1, 2), the best of "
                           "the angles run on every seed (0, 45, 90).", text)
@@ -188,12 +183,7 @@ class NailAngleReportTest(unittest.TestCase):
                 w = csv.DictWriter(f, fieldnames=fields)
                 w.writeheader()
                 w.writerows(validation)
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json"),
-                                "--baseline", str(root / "none1.json"), str(root / "none2.json"),
-                                "--validation", str(root / "validation.csv")], capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            text = self.report(root, folder, *self.baselines(root), "--validation", root / "validation.csv")
             # Against 21.25 / 21.75 without nails: +0.50 and +1.00.
             self.assertIn("| 57.5 | 2 | 1: 21.75†, 2: 22.75† | 22.25 | 21.75-22.75 | +0.75; +0.50 to +1.00 |", text)
             self.assertIn("| 90 | 2 | 1: 21.00, 2: 21.00 |", text)
@@ -205,19 +195,11 @@ class NailAngleReportTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
             folder = self.make(root)
-            with open(folder / "results.csv") as f:
-                rows = list(csv.DictReader(f))
+            rows = read_rows(folder)
             for r in rows:
                 r["failed_as_tilt_began"] = ""  # runs written before the field existed
-            with open(folder / "results.csv", "w", newline="") as f:
-                w = csv.DictWriter(f, fieldnames=FIELDS)
-                w.writeheader()
-                w.writerows(rows)
-            page = root / "page.md"
-            r = subprocess.run([sys.executable, str(SCRIPT), str(folder), str(page), "--sweep", str(root / "sweep.json")],
-                               capture_output=True, text=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            text = page.read_text()
+            write_rows(folder, rows)
+            text = self.report(root, folder)
             self.assertIn("| 0 | 2 | 1: 17.00, 2: 19.00 |", text)
             self.assertNotIn("as the tilt began", text)
 
