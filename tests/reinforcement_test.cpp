@@ -242,7 +242,7 @@ TEST(ReinforcementScene, BadBlocksAreRefusedNamingThePath) {
   EXPECT_TRUE(refused({{"tape", {{"strips", 10}, {"strip_length_m", 0.06}}}}, "/reinforcement/tape"));  // longer than the surface
   EXPECT_TRUE(refused({{"tape", {{"strips", 3}, {"strip_length_m", 0.06}, {"depth_m", 0.001}}}},
                       "/reinforcement/tape/depth_m"));  // below one rod
-  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.001}}}}, "/reinforcement/nails/thickness_m"));  // lighter than any rod
+  EXPECT_TRUE(refused({{"nails", {{"thickness_m", 0.001}}}}, "/reinforcement/nails/thickness_m"));  // under a quarter rod
   EXPECT_TRUE(refused({{"nails", {{"count", 3}, {"thickness_m", 0.005}, {"positions_along_m", {0.1, 0.2}}}}},
                       "/reinforcement/nails/count"));
   EXPECT_TRUE(refused({{"nails", {{"embedment_m", 0.2}, {"length_m", 0.1}, {"thickness_m", 0.005}}}},
@@ -276,6 +276,33 @@ TEST(ReinforcementScene, ANailThroughTheFloorIsAnInputError) {
   r["nails"]["positions_along_m"] = {0.02};  // near the toe the slope is 6 mm deep
   r["nails"].erase("count");
   EXPECT_THROW(Built(r, "box2d"), InputError);
+}
+
+TEST(ReinforcementScene, ASheetThinnerThanTheSmallestRodIsBuiltByBox2DAndRefusedByTheDemEngine) {
+  // 2 mm against the wedge's 5 mm rods: above the scene's floor of a quarter rod (1.25 mm).
+  nlohmann::json r = {{"nails", nails(57.5)}};
+  r["nails"]["thickness_m"] = 0.002;
+  Built b(r, "box2d");
+  ASSERT_EQ(b.report.nails.size(), 2u);
+  DiscSnapshot s;
+  b.engine->snapshot(s);
+  for (const auto& n : b.report.nails) {
+    // A row of 2 mm discs one radius apart over the 3 cm sheet: 31 discs.
+    EXPECT_EQ(n.discs, 31u);
+    for (std::size_t k = 0; k < n.discs; ++k) {
+      EXPECT_DOUBLE_EQ(s.radius[static_cast<std::size_t>(n.first_disc) + k], 0.001);
+    }
+  }
+  try {
+    Built dem(r, "dem");
+    ADD_FAILURE() << "the dem engine built a sheet thinner than its smallest rod";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/reinforcement/nails/thickness_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("box2d"), std::string::npos) << e.what();
+  }
+  r["nails"]["void_only"] = true;  // a control without a sheet has nothing too thin
+  Built control(r, "dem");
+  EXPECT_TRUE(control.report.rigid_discs.empty());
 }
 
 TEST(ReinforcementTilt, TapeStripsRaiseTheFailureAngleOfTheTestWedge) {

@@ -118,6 +118,11 @@ class Engine {
   /// dynamics it slows on purpose (the dem engine's inertia scaling with
   /// restore_time_scale) asks for the tilt to be slowed alike (TiltSpec::slowed_by).
   virtual double time_dilation() const { return 1.0; }
+  /// The smallest radius a free disc or a rigid body's disc may have: an engine whose time
+  /// step is chosen for the lightest rod (the dem engine) refuses anything smaller, so
+  /// engine-neutral code can say so before building (a sheet thinner than the smallest rod).
+  /// 0: any radius.
+  virtual double smallest_disc_radius() const { return 0.0; }
 
   // --- building the model; ids are dense, in insertion order, and never reused
   virtual int add_disc(const DiscSpec& disc) = 0;

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "core/errors.h"
+#include "core/json_reader.h"
 
 namespace tiltbox {
 namespace {
@@ -126,6 +127,12 @@ ReinforcementReport build_reinforcement(const Scene& scene, Engine& engine, cons
     const double theta = deg_to_rad(n.angle_to_surface_deg);
     const Vec2 dir = std::cos(theta) * f.tangent + std::sin(theta) * f.inward;
     const double r_nail = 0.5 * n.thickness_m;
+    if (!n.void_only && r_nail < engine.smallest_disc_radius() * (1.0 - 1e-9)) {
+      throw InputError(scene.file, "/reinforcement/nails/thickness_m",
+                       "a sheet " + format_number(n.thickness_m) + " m thick is thinner than the smallest rod (" +
+                           format_number(2.0 * engine.smallest_disc_radius()) + " m), which fixes the " +
+                           engine.name() + " engine's time step; run it on box2d, or make it at least that thick");
+    }
     // A pushed sheet's tip starts one large rod clear of the fitted surface.
     const double travel = push ? n.embedment_m + scene.largest_diameter() : 0.0;
     for (std::size_t k = 0; k < positions.size(); ++k) {

@@ -178,9 +178,13 @@ ReinforcementSpec read_reinforcement(JsonReader r, const Scene& s) {
     nails.embedment_m = n->number_or("embedment_m", nails.embedment_m, Range::open_closed(0.0, nails.length_m));
     nails.angle_to_surface_deg = n->number_or("angle_to_surface_deg", nails.angle_to_surface_deg, Range::closed(0.0, 180.0));
     nails.thickness_m = n->number_or("thickness_m", nails.thickness_m, Range::open_closed(0.0, 0.02));
-    if (nails.thickness_m < s.smallest_diameter() * (1.0 - 1e-9)) {
-      // The dem engine's time step is chosen for the smallest rod; no disc may be lighter.
-      n->at("thickness_m").fail("must be at least the smallest rod diameter (" + std::to_string(s.smallest_diameter()) + " m)");
+    if (nails.thickness_m < 0.25 * s.smallest_diameter() * (1.0 - 1e-9)) {
+      // A quarter keeps a type II sheet's discs at 0.2 mm radius, within the sizes Box2D is
+      // made for at its 1 mm unit, and a 10 cm sheet at 500 discs. The dem engine, whose time
+      // step is chosen for the smallest rod, refuses any sheet thinner than that rod when it
+      // builds the model (build_reinforcement).
+      n->at("thickness_m").fail("must be at least a quarter of the smallest rod diameter (" +
+                                std::to_string(0.25 * s.smallest_diameter()) + " m)");
     }
     nails.void_only = n->boolean_or("void_only", false);
     if (auto ins = n->find("insertion")) {

@@ -72,6 +72,7 @@ class DemEngine final : public Engine {
   void expect_bond_to_weight(double weights) override { bond_to_weight_ = weights; }
   double time_dilation() const override;
   double critical_time_step() const { return dt_critical_; }
+  double smallest_disc_radius() const override { return smallest_radius_; }
   const dem::ContactLaw& law() const { return law_; }
 
   int add_disc(const DiscSpec& disc) override;
