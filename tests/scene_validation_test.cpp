@@ -246,6 +246,20 @@ TEST(CommandLine, BadSceneExitsTwoWithOneMessage) {
   }
 }
 
+TEST(CommandLine, CheckValidatesTheScenesOverridesAsARunWould) {
+  // A value the scene file has right, broken by --set: check refuses it as run does.
+  json scene = test::small_scene();
+  test::TempDir dir("cli-check-set");
+  const std::string f = test::write_scene(dir, scene);
+  const std::string check = std::string(TILTBOX_BINARY) + " check " + f;
+  EXPECT_EQ(run_command(check).exit_code, 0);
+  EXPECT_EQ(run_command(check + " --set /tilt/rate_deg_per_s=2.0").exit_code, 0);
+  const auto r = run_command(check + " --set /packing/sizes/1/diameter=-0.003");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, f + ": /packing/sizes/1/diameter: must be in (0, 0.1] (got -0.003)\n");
+  EXPECT_EQ(run_command(check + " --set /tilt/speed=1").exit_code, 2);  // an unknown key
+}
+
 TEST(CommandLine, MissingFileAndUnknownEngineExitTwo) {
   EXPECT_EQ(run_command(std::string(TILTBOX_BINARY) + " run /nonexistent.json").exit_code, 2);
   const auto r = run_command(std::string(TILTBOX_BINARY) + " run " + TILTBOX_SCENES_DIR + "/A1.json --engine physx");

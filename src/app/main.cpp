@@ -408,8 +408,10 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--quiet", sweep_quiet, "no progress lines");
 
   std::string check_file;
-  auto* check_cmd = app.add_subcommand("check", "validate a scene file and exit");
+  std::vector<std::string> check_overrides;
+  auto* check_cmd = app.add_subcommand("check", "validate a scene file (with the run's --set overrides) and exit");
   check_cmd->add_option("scene", check_file, "scene file (JSON)")->required();
+  check_cmd->add_option("--set", check_overrides, "override a scene value: /json/pointer=value (repeatable)");
 
   try {
     app.parse(argc, argv);
@@ -429,7 +431,7 @@ int main(int argc, char** argv) {
       return run_sweep(sweep, mode, sweep_jobs, std::filesystem::read_symlink("/proc/self/exe").string(), sweep_quiet);
     }
     if (*check_cmd) {
-      const nlohmann::json document = load_document(check_file);
+      const nlohmann::json document = load_document(check_file, parse_overrides(check_overrides));
       const Scene scene = is_direct_shear_document(document) ? read_direct_shear_scene(document, check_file).base
                                                               : read_scene(document, check_file);
       validate_engine_settings(scene);
