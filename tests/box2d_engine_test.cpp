@@ -184,8 +184,11 @@ TEST(Box2DCaveats, StrongBondsAreNamedWithTheMeasuredStepDependence) {
   EXPECT_NE(caveats[0].find("bonds of 25 weights of the lightest disc (above 10) at time_step_s 0.5 ms"),
             std::string::npos) << caveats[0];
   EXPECT_EQ(caveats[0].find("beyond the 25 measured"), std::string::npos) << caveats[0];
-  EXPECT_NE(caveats[0].find("rupture distance of 0.01 mm does not cure it"), std::string::npos) << caveats[0];
-  EXPECT_NE(caveats[0].find("60.17 deg at 0.5, 0.25 and 0.125 ms"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms with touching bonds, still rising"),
+            std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("59.93 deg at 0.5, 0.25, 0.125 and 0.0625 ms, within 0.5 deg of converged only from "
+                            "0.125 ms"),
+            std::string::npos) << caveats[0];
   Box2DSettings finest;
   finest.time_step_s = 0.0000625;
   Box2DEngine b2_finest(rods(), finest);

@@ -98,11 +98,12 @@ std::vector<std::string> Box2DEngine::caveats() const {
   std::ostringstream text;
   text << "bonds of " << weights << " weights of the lightest disc (above " << kStrongBondWeights
        << ") at time_step_s " << settings_.time_step_s * 1000.0
-       << " ms: Box2D's angle rises as its step falls there and has not been shown to converge. With bonds of "
-          "25 weights B2 read 1.00 deg higher at 0.25 ms than at 0.5 ms, and a B2 at 0.31 scale, whose strength is "
-          "mostly its bonds, read 52.18, 55.24, 56.04 and 56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms "
-          "(docs/benchmarks.md, study mini-B2-P0.0667-box2d); a rupture distance of 0.01 mm does not cure it "
-          "(52.58, 58.04 and 60.17 deg at 0.5, 0.25 and 0.125 ms, study mini-B2-P0.0667-rup0.01mm-box2d)";
+       << " ms: Box2D's angle rises as its step falls there. With bonds of 25 weights B2 read 1.00 deg higher at "
+          "0.25 ms than at 0.5 ms, and a B2 at 0.31 scale, whose strength is mostly its bonds, read 52.18, 55.24, "
+          "56.04 and 56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms with touching bonds, still rising "
+          "(docs/benchmarks.md, study mini-B2-P0.0667-box2d); with bridges across gaps of 0.01 mm it read 52.58, "
+          "58.04, 60.17 and 59.93 deg at 0.5, 0.25, 0.125 and 0.0625 ms, within 0.5 deg of converged only from "
+          "0.125 ms (study mini-B2-P0.0667-rup0.01mm-box2d)";
   if (bond_to_weight_ > kMeasuredBondWeights) text << "; " << weights << " weights is beyond the 25 measured";
   text << ". Measure the step on the case: tools/bench-accuracy SCENE --settings \"default dt025 dt0125 dtref\"";
   return {text.str()};
