@@ -180,11 +180,11 @@ ReinforcementSpec read_reinforcement(JsonReader r, const Scene& s) {
     nails.thickness_m = n->number_or("thickness_m", nails.thickness_m, Range::open_closed(0.0, 0.02));
     if (nails.thickness_m < 0.25 * s.smallest_diameter() * (1.0 - 1e-9)) {
       // A quarter keeps a type II sheet's discs at 0.2 mm radius, within the sizes Box2D is
-      // made for at its 1 mm unit, and a 10 cm sheet at 500 discs. The dem engine, whose time
+      // made for at its 1 mm unit, and a 10 cm sheet at 501 discs. The dem engine, whose time
       // step is chosen for the smallest rod, refuses any sheet thinner than that rod when it
       // builds the model (build_reinforcement).
       n->at("thickness_m").fail("must be at least a quarter of the smallest rod diameter (" +
-                                std::to_string(0.25 * s.smallest_diameter()) + " m)");
+                                format_number(0.25 * s.smallest_diameter()) + " m)");
     }
     nails.void_only = n->boolean_or("void_only", false);
     if (auto ins = n->find("insertion")) {
