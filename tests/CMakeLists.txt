@@ -54,3 +54,9 @@ add_test(NAME ReinforcementReport.TablesWhatTheNailsCarried
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/reinforcement_report_test.py)
 add_test(NAME NailAngleReport.TablesTheStudyAgainstSigma3
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/nail_angle_report_test.py)
+# tools/validate itself, run with this build's binary: --report-only tabulates the folder's
+# own sweep and leaves its sweep.json as the run wrote it.
+add_test(NAME Validate.ReportOnlyKeepsTheFoldersSweep
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/validate_test.py)
+set_tests_properties(Validate.ReportOnlyKeepsTheFoldersSweep PROPERTIES
+                     ENVIRONMENT "TILTBOX_BIN=$<TARGET_FILE:tiltbox>")
