@@ -1,7 +1,7 @@
 """Tests of tools/validate (ctest: Validate.ReportOnlyKeepsTheFoldersSweep).
 
-`tools/validate --report-only --out DIR` tabulates the sweep DIR already holds. Before
-session 31 it rewrote DIR/sweep.json with the default cases, engines, seeds and presets
+`tools/validate --report-only --out DIR` tabulates the sweep DIR already holds. Until
+session 30 it rewrote DIR/sweep.json with the default cases, engines, seeds and presets
 first, so a folder that had run one seed of one case read "1/3 seeds done" in the table.
 The script runs here as a user runs it, with the tiltbox binary of this build (TILTBOX_BIN)
 and the page written into a temporary folder (--page), on one synthetic archived run."""
