@@ -527,7 +527,10 @@ def main():
              f"The chosen default is the cheapest engine setting whose mean |error| stays within {TOLERANCE_DEG} deg",
              "(the tilt rate and the record interval are the protocol, the scene's for both engines).",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
-             f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).", ""]
+             f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).",
+             "Box2D 2.4.1 has no sub-steps (Box2D v3 has): n sub-steps of one step would be n Box2D steps of",
+             "dt/n with gravity and adhesion applied before each, which is the time-step axis (`dt025`,",
+             "`dt0125`, `dtref`), so sub-steps are not a setting of their own.", ""]
     header = list(lines)
     for folder in sorted(p for p in store.iterdir() if p.is_dir()) if store.is_dir() else []:
         runs = load_study(folder)
