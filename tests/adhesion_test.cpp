@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 
 #include "engine_test_support.h"
@@ -101,6 +102,51 @@ TEST_P(Adhesion, NewtonsThirdLawHoldsToRounding) {
   }
   ASSERT_GT(scale, 0.0);
   EXPECT_LT(p.norm() / scale, GetParam() == "box2d" ? 1e-5 : 1e-12);  // Box2D works in float
+}
+
+TEST_P(Adhesion, ABondedDiscInAPocketRollsOutAtTheAnalyticAngle) {
+  // A free disc resting on two fixed touching discs of its size, the bond P_S (rupture
+  // distance 0) at both contacts, gravity tilted towards the downhill support. It rolls out
+  // over that support once gravity's moment about the pivot beats the uphill bond's: with
+  // the centres an equilateral triangle, m g sin(theta - 30 deg) = (sqrt 3 / 2) P_S. No
+  // friction enters (at the onset the uphill contact is unloaded, so the pivot's contact
+  // force passes through the centre), and the downhill bond passes through the pivot.
+  // The tilt starts at 25 deg, inside the unbonded pocket (Box2D finds its contacts, and so
+  // the bonds, only in its first step), runs at 20 deg/s to 3 deg short of the answer, then
+  // at 2 deg/s. Tolerance: the disc is seen moving R/20 about 0.3 deg after it starts to roll
+  // when unbonded (from the acceleration at 2 deg/s), less when a bond snaps; 0.5 deg holds both.
+  for (const double bond_weights : {0.0, 0.5}) {
+    auto e = make(GetParam());
+    e->add_disc({Vec2(-kR, 0.0), kR, true});
+    e->add_disc({Vec2(kR, 0.0), kR, true});
+    const int top = e->add_disc({Vec2(0.0, std::sqrt(3.0) * kR - 1e-8), kR, false});
+    DiscSnapshot s;
+    e->snapshot(s);
+    const double weight = s.mass[static_cast<std::size_t>(top)] * 9.81;
+    e->set_adhesion(constant(bond_weights * weight));
+    const double expected_deg = 30.0 + rad_to_deg(std::asin(std::sqrt(3.0) / 2.0 * bond_weights));
+    const double slow_from_deg = expected_deg - 3.0;
+    double tilt_deg = 25.0;
+    double moved_at_deg = -1.0;
+    Vec2 rest = Vec2::Zero();
+    const auto steps_settling = static_cast<std::int64_t>(0.1 / e->time_step());
+    for (std::int64_t i = 0; tilt_deg < expected_deg + 1.0; ++i) {
+      if (i >= steps_settling) tilt_deg += (tilt_deg < slow_from_deg ? 20.0 : 2.0) * e->time_step();
+      const double t = deg_to_rad(tilt_deg);
+      e->set_gravity(Vec2(9.81 * std::sin(t), -9.81 * std::cos(t)));
+      e->step();
+      if (i + 1 < steps_settling) continue;
+      e->snapshot(s);
+      const Vec2 p = s.position[static_cast<std::size_t>(top)];
+      if (i + 1 == steps_settling) rest = p;
+      if ((p - rest).norm() > kR / 20.0) {
+        moved_at_deg = tilt_deg;
+        break;
+      }
+    }
+    EXPECT_GT(moved_at_deg, expected_deg - 0.2) << GetParam() << ", bond " << bond_weights << " weights";
+    EXPECT_LT(moved_at_deg, expected_deg + 0.5) << GetParam() << ", bond " << bond_weights << " weights";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Engines, Adhesion, ::testing::Values("box2d", "dem"),
