@@ -42,14 +42,14 @@ class ReportOnlyTest(unittest.TestCase):
             w.writerow(fields)
             w.writerow([LABEL, "C1", "box2d", "2", "rods-paper", "completed", "24.0", "27.0", "29.0",
                         "false", "circular", "0.09", "2000"])
-        self.env = dict(os.environ, TILTBOX_BIN=os.environ["TILTBOX_BIN"])
+        self.assertIn("TILTBOX_BIN", os.environ, "ctest names the binary of this build in TILTBOX_BIN")
 
     def tearDown(self):
         self.tmp.cleanup()
 
     def validate(self, *args):
         return subprocess.run([str(VALIDATE), "--out", str(self.out), "--page", str(self.page), *args],
-                              capture_output=True, text=True, env=self.env)
+                              capture_output=True, text=True)
 
     def test_report_only_keeps_the_folders_sweep(self):
         # The folder's sweep as a one-case, one-seed invocation writes it (--emit-only runs nothing).
