@@ -12,6 +12,8 @@ import subprocess
 import tempfile
 import unittest
 
+from validation_report_test import table_row  # the table's row parser, shared with the report's tests
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 VALIDATE = ROOT / "tools" / "validate"
 LABEL = "C1-box2d-seed2-material=rods-paper"
@@ -19,11 +21,8 @@ LABEL = "C1-box2d-seed2-material=rods-paper"
 
 def seeds_done(page, case, engine, preset):
     """The "seeds done" cell of the table row (case, engine, preset), or None."""
-    for line in page.read_text().splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) == 13 and cells[:3] == [case, engine, preset]:
-            return cells[3]
-    return None
+    cells = table_row(page, case, engine, preset)
+    return cells[3] if cells else None
 
 
 class ReportOnlyTest(unittest.TestCase):
