@@ -126,11 +126,14 @@ def is_engine_setting(runs_of_setting, scene_overrides=frozenset()):
 
 
 # What a study's errors are measured against, best first: "ref", the finest value of every
-# axis at once; "engref", the finest engine setting at the scene's own protocol (tilt rate,
-# record interval), which judges engine settings alone where "ref" costs too much (B1);
-# "dtref", Box2D's finest step at the default iterations and the scene's protocol, for a
-# study of the step alone (strong bonds, where halving the step moved degrees: session 22).
-REFERENCES = ("ref", "engref", "dtref")
+# axis at once; "dtref", Box2D's finest step at the default iterations and the scene's
+# protocol, for a study of the step (strong bonds, where halving the step moved degrees:
+# session 22); "engref", the finest engine setting at the scene's own protocol (tilt rate,
+# record interval), which judges engine settings alone where "ref" costs too much (B1).
+# dtref goes before engref: in a step study engref (a quarter of dtref's step count, twice
+# its iterations) is finer on neither axis, so it is one more setting there, and what more
+# iterations do is said beside the reference (iterations_text).
+REFERENCES = ("ref", "dtref", "engref")
 
 
 def reference_of(runs):
@@ -367,6 +370,44 @@ def last_halving_text(rows):
             f"{verdict} {TOLERANCE_DEG} deg")
 
 
+ITERATIONS = ("velocity_iterations", "position_iterations")
+
+
+def iteration_pairs(rows):
+    """(more, fewer) row pairs that ran the same engine settings but for the iteration
+    counts, `more` with more of both: what the iterations alone do at that step."""
+    def rest(r):
+        return {k: v for k, v in dict(r["engine_settings_ran"]).items() if k not in ITERATIONS}
+    def more_of_both(a, b):
+        a, b = dict(a["engine_settings_ran"]), dict(b["engine_settings_ran"])
+        return all(k in a and k in b and a[k] > b[k] for k in ITERATIONS)
+    ran = [r for r in rows if r["engine_settings_ran"] and r["engine_setting"]]
+    return [(a, b) for a in ran for b in ran if rest(a) == rest(b) and more_of_both(a, b)]
+
+
+def iterations_text(rows):
+    """For a step study: what more iterations did at any step where both counts ran, paired
+    by seed. dtref is converged in the step at its iteration count only, so a change here
+    says the iterations are a second axis the reference has not closed."""
+    def counts(r):
+        return "/".join(str(dict(r["engine_settings_ran"])[k]) for k in ITERATIONS)
+    parts = []
+    for more, fewer in iteration_pairs(rows):
+        diffs = [more["angles"][s] - fewer["angles"][s] for s in more["angles"] if s in fewer["angles"]]
+        if diffs:
+            dt = dict(more["engine_settings_ran"]).get("time_step_s", 0.0)
+            parts.append(f"{counts(more)} against {counts(fewer)} iterations at {1000 * dt:g} ms moved the angle by "
+                         f"{statistics.mean(diffs):+.2f} deg (`{more['setting']}` against `{fewer['setting']}`, "
+                         f"{len(diffs)} seed{'s' if len(diffs) != 1 else ''})")
+    if not parts:
+        return ""
+    big = any(abs(more["angles"][s] - fewer["angles"][s]) > TOLERANCE_DEG
+              for more, fewer in iteration_pairs(rows) for s in more["angles"] if s in fewer["angles"])
+    return (" The iterations: " + "; ".join(parts) + "."
+            + (" More iterations move the angle by more than the tolerance at a coarser step, so the reference is "
+               "converged in the step at its own iteration count, not in the iterations." if big else ""))
+
+
 def variant_choices(variants, unreferenced=()):
     """The choice each study of a scene variant made for itself, after the engines' defaults;
     a variant whose reference has not run is named there too, with no choice."""
@@ -452,9 +493,9 @@ def study_section(name, commands, runs, rows):
     elif ref_name == "dtref":
         fine = next(iter(runs["dtref"].values())).get("engine_settings", {}).get("time_step_s")
         lines += [f"The reference is `dtref`, Box2D's finest step{f' ({1000 * fine:g} ms)' if fine else ''} at the "
-                  "default iterations and the scene's own protocol: a study of the step alone. Within 0.5 deg of "
+                  "default iterations and the scene's own protocol: a study of the step. Within 0.5 deg of "
                   "it is within 0.5 deg of converged only where the steps before it have stopped moving the "
-                  "angle" + last_halving_text(rows) + ".", ""]
+                  "angle" + last_halving_text(rows) + "." + iterations_text(rows), ""]
     elif ref_name not in REFERENCES:
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
@@ -516,8 +557,9 @@ def main():
              "study can be finished on a later machine). Each setting runs the scene on several packing seeds; its",
              "error is the paired difference to the reference setting (`ref`, the finest value of every axis",
              "at once; where that costs more than a session, `engref`, the finest engine setting at the",
-             "scene's own tilt rate and record interval; for a study of Box2D's step alone, `dtref`, its",
-             "finest step) on the same seed, so the packing's own scatter",
+             "scene's own tilt rate and record interval; for a study of Box2D's step, `dtref`, its",
+             "finest step at the default iterations, the reference even where `engref` has run too) on the",
+             "same seed, so the packing's own scatter",
              "(1-2 deg between seeds) cancels. Times",
              "are medians over the seeds, measured with two or more runs sharing the machine's two cores",
              "(and sometimes a build): compare them within a study, not with other pages. Cost, for the",

@@ -34,10 +34,13 @@ def study(name, setting_runs):
 
 
 class ReferenceTest(unittest.TestCase):
-    def test_the_full_reference_wins_then_the_engine_reference_then_the_default(self):
+    def test_the_full_reference_wins_then_the_step_reference_then_the_engine_reference(self):
         self.assertEqual(bench_report.reference_of({"ref": {}, "engref": {}, "default": {}}), "ref")
         self.assertEqual(bench_report.reference_of({"engref": {}, "default": {}}), "engref")
         self.assertEqual(bench_report.reference_of({"default": {}}), "default")
+        # A step study keeps its finest step as the reference when engref (a coarser step,
+        # more iterations: finer on neither axis) has run beside it.
+        self.assertEqual(bench_report.reference_of({"engref": {}, "dtref": {}, "default": {}}), "dtref")
         self.assertIsNone(bench_report.reference_of({"it20": {}}))
 
     def test_errors_are_paired_differences_to_the_engine_reference(self):
@@ -205,6 +208,32 @@ class SceneVariantTest(unittest.TestCase):
         lines, _ = bench_report.study_section("mini-B2-box2d", self.COMMANDS, runs, rows)
         self.assertTrue(any("more than 0.5 deg" in line for line in lines))
         self.assertTrue(any(line.startswith("Experiment: none for a variant") for line in lines))
+
+    def test_more_iterations_at_one_step_are_reported_beside_the_step_reference(self):
+        runs = self.variant_runs()
+        more = dict(SLOW, velocity_iterations=100, position_iterations=40)
+        runs["it100"] = {1: run(54.1, 1200, more, [*self.SCENE, "/engines/box2d/velocity_iterations=100",
+                                                    "/engines/box2d/position_iterations=40"])}
+        runs["engref"] = {1: run(55.9, 2600, dict(more, time_step_s=0.00025),
+                                 [*self.SCENE, "/engines/box2d/time_step_s=0.00025",
+                                  "/engines/box2d/velocity_iterations=100", "/engines/box2d/position_iterations=40"])}
+        rows = bench_report.summarize(runs, set(self.SCENE))
+        pairs = {(a["setting"], b["setting"]) for a, b in bench_report.iteration_pairs(rows)}
+        # Same step, more of both counts: it100 over default at 0.5 ms, engref over dt025 at
+        # 0.25 ms; never across steps (engref against default) nor the reverse.
+        self.assertEqual(pairs, {("it100", "default"), ("engref", "dt025")})
+        text = bench_report.iterations_text(rows)
+        self.assertIn("100/40 against 50/20 iterations at 0.5 ms moved the angle by +2.60 deg", text)
+        self.assertIn("at 0.25 ms moved the angle by +0.70 deg", text)
+        self.assertIn("not in the iterations", text)  # 2.6 deg is past the 0.5 deg tolerance
+        lines, (within, missing, ref_name) = bench_report.study_section("mini-B2-box2d", self.COMMANDS, runs, rows)
+        self.assertEqual(ref_name, "dtref")
+        self.assertIn("engref", within)  # 0.4 deg from dtref: one more setting, not the reference
+        # Within the tolerance the iterations are reported but not called unconverged.
+        runs["it100"][1]["failure_angle_deg"] = 51.8
+        runs["engref"][1]["failure_angle_deg"] = 55.0
+        self.assertNotIn("not in the iterations", bench_report.iterations_text(bench_report.summarize(runs, set(self.SCENE))))
+        self.assertEqual(bench_report.iterations_text(bench_report.summarize(self.variant_runs(), set(self.SCENE))), "")
 
     def test_a_variant_whose_reference_has_not_run_is_listed_with_the_variants_choosing_nothing(self):
         choice = bench_report.variant_choices({}, ["mini-B2-rup-box2d"])
