@@ -375,37 +375,49 @@ ITERATIONS = ("velocity_iterations", "position_iterations")
 
 def iteration_pairs(rows):
     """(more, fewer) row pairs that ran the same engine settings but for the iteration
-    counts, `more` with more of both: what the iterations alone do at that step."""
+    counts, `more` with more of both and `fewer` the next count below it that ran: what one
+    raise of the iterations alone does at that step."""
     def rest(r):
         return {k: v for k, v in dict(r["engine_settings_ran"]).items() if k not in ITERATIONS}
-    def more_of_both(a, b):
-        a, b = dict(a["engine_settings_ran"]), dict(b["engine_settings_ran"])
-        return all(k in a and k in b and a[k] > b[k] for k in ITERATIONS)
-    ran = [r for r in rows if r["engine_settings_ran"] and r["engine_setting"]]
-    return [(a, b) for a in ran for b in ran if rest(a) == rest(b) and more_of_both(a, b)]
+    def counts(r):
+        return tuple(dict(r["engine_settings_ran"]).get(k, 0) for k in ITERATIONS)
+    ran = [r for r in rows if r["engine_settings_ran"] and r["engine_setting"]
+           and all(k in dict(r["engine_settings_ran"]) for k in ITERATIONS)]
+    pairs = []
+    for a in ran:
+        below = [b for b in ran if rest(b) == rest(a) and all(x > y for x, y in zip(counts(a), counts(b)))]
+        if below:
+            pairs.append((a, max(below, key=counts)))
+    return pairs
 
 
 def iterations_text(rows):
-    """For a step study: what more iterations did at any step where both counts ran, paired
-    by seed. dtref is converged in the step at its iteration count only, so a change here
-    says the iterations are a second axis the reference has not closed."""
+    """For a step study: what each raise of the iterations did at any step where two counts
+    ran, paired by seed. dtref is converged in the step at its own iteration count, so this
+    says whether the iterations are a second axis: judged at the finest step where they were
+    raised, since there they come nearest to the reference's own step."""
     def counts(r):
         return "/".join(str(dict(r["engine_settings_ran"])[k]) for k in ITERATIONS)
-    parts = []
+    def step_ms(r):
+        return 1000 * dict(r["engine_settings_ran"]).get("time_step_s", 0.0)
+    measured = []
     for more, fewer in iteration_pairs(rows):
         diffs = [more["angles"][s] - fewer["angles"][s] for s in more["angles"] if s in fewer["angles"]]
         if diffs:
-            dt = dict(more["engine_settings_ran"]).get("time_step_s", 0.0)
-            parts.append(f"{counts(more)} against {counts(fewer)} iterations at {1000 * dt:g} ms moved the angle by "
-                         f"{statistics.mean(diffs):+.2f} deg (`{more['setting']}` against `{fewer['setting']}`, "
-                         f"{len(diffs)} seed{'s' if len(diffs) != 1 else ''})")
-    if not parts:
+            measured.append((step_ms(more), statistics.mean(diffs), more, fewer, len(diffs)))
+    if not measured:
         return ""
-    big = any(abs(more["angles"][s] - fewer["angles"][s]) > TOLERANCE_DEG
-              for more, fewer in iteration_pairs(rows) for s in more["angles"] if s in fewer["angles"])
-    return (" The iterations: " + "; ".join(parts) + "."
-            + (" More iterations move the angle by more than the tolerance at a coarser step, so the reference is "
-               "converged in the step at its own iteration count, not in the iterations." if big else ""))
+    measured.sort(key=lambda m: (-m[0], counts(m[2])))
+    parts = [f"{counts(more)} against {counts(fewer)} iterations at {ms:g} ms moved the angle by {diff:+.2f} deg "
+             f"(`{more['setting']}` against `{fewer['setting']}`, {n} seed{'s' if n != 1 else ''})"
+             for ms, diff, more, fewer, n in measured]
+    finest = min(m[0] for m in measured)
+    worst = max(abs(m[1]) for m in measured if m[0] == finest)
+    verdict = (f" At the finest step where they were raised ({finest:g} ms) that is within {TOLERANCE_DEG} deg; at the "
+               "reference's own step they have not been raised." if worst <= TOLERANCE_DEG else
+               f" At the finest step where they were raised ({finest:g} ms) that is more than {TOLERANCE_DEG} deg, so "
+               "the reference is converged in the step at its own iteration count, not in the iterations.")
+    return " The iterations: " + "; ".join(parts) + "." + verdict
 
 
 def variant_choices(variants, unreferenced=()):

@@ -225,14 +225,24 @@ class SceneVariantTest(unittest.TestCase):
         text = bench_report.iterations_text(rows)
         self.assertIn("100/40 against 50/20 iterations at 0.5 ms moved the angle by +2.60 deg", text)
         self.assertIn("at 0.25 ms moved the angle by +0.70 deg", text)
-        self.assertIn("not in the iterations", text)  # 2.6 deg is past the 0.5 deg tolerance
+        # Judged at the finest step where they were raised: 0.7 deg at 0.25 ms is past 0.5 deg.
+        self.assertIn("not in the iterations", text)
         lines, (within, missing, ref_name) = bench_report.study_section("mini-B2-box2d", self.COMMANDS, runs, rows)
         self.assertEqual(ref_name, "dtref")
         self.assertIn("engref", within)  # 0.4 deg from dtref: one more setting, not the reference
-        # Within the tolerance the iterations are reported but not called unconverged.
-        runs["it100"][1]["failure_angle_deg"] = 51.8
+        # Within the tolerance at 0.25 ms, the iterations are not called unconverged, however
+        # much they moved the coarser step; a third count pairs with the next one below it.
         runs["engref"][1]["failure_angle_deg"] = 55.0
-        self.assertNotIn("not in the iterations", bench_report.iterations_text(bench_report.summarize(runs, set(self.SCENE))))
+        runs["it200"] = {1: run(54.5, 2400, dict(SLOW, velocity_iterations=200, position_iterations=80),
+                                [*self.SCENE, "/engines/box2d/velocity_iterations=200",
+                                 "/engines/box2d/position_iterations=80"])}
+        rows = bench_report.summarize(runs, set(self.SCENE))
+        pairs = {(a["setting"], b["setting"]) for a, b in bench_report.iteration_pairs(rows)}
+        self.assertEqual(pairs, {("it100", "default"), ("it200", "it100"), ("engref", "dt025")})
+        text = bench_report.iterations_text(rows)
+        self.assertIn("200/80 against 100/40 iterations at 0.5 ms moved the angle by +0.40 deg", text)
+        self.assertIn("(0.25 ms) that is within 0.5 deg", text)
+        self.assertNotIn("not in the iterations", text)
         self.assertEqual(bench_report.iterations_text(bench_report.summarize(self.variant_runs(), set(self.SCENE))), "")
 
     def test_a_variant_whose_reference_has_not_run_is_listed_with_the_variants_choosing_nothing(self):
