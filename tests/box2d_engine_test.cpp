@@ -186,6 +186,9 @@ TEST(Box2DCaveats, StrongBondsAreNamedWithTheMeasuredStepDependence) {
   EXPECT_EQ(caveats[0].find("beyond the 25 measured"), std::string::npos) << caveats[0];
   EXPECT_NE(caveats[0].find("56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms with touching bonds, still rising"),
             std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("at the default step the iterations fall short too"), std::string::npos) << caveats[0];
+  EXPECT_NE(caveats[0].find("--settings \"default dt025 dt0125 dtref it100 engref\""), std::string::npos)
+      << caveats[0];
   EXPECT_NE(caveats[0].find("59.93 deg at 0.5, 0.25, 0.125 and 0.0625 ms, within 0.5 deg of converged only from "
                             "0.125 ms"),
             std::string::npos) << caveats[0];

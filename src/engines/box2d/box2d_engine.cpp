@@ -49,7 +49,9 @@ template struct PrivateMember<WorldInvDt0, &b2World::m_inv_dt0>;
 // 0.5 ms default, which was chosen on A1, A2 (7.7 weights: 0.35 deg from its reference) and
 // B1. At B2's 25 every halving down to 0.0625 ms raised the angle (docs/benchmarks.md, study
 // mini-B2-P0.0667-box2d; docs/results-session23.md), and bridges spanning 0.01 mm gaps made
-// the first halving's rise larger, not smaller (docs/results-session24.md).
+// the first halving's rise larger, not smaller (docs/results-session24.md). At 0.5 ms the
+// iterations fall short there as well: 100/40 read 4 deg higher than 50/20, while at 0.25 ms
+// they added 0.36 deg (docs/results-session32.md).
 // The strongest bond whose step dependence has been measured (B2 at 0.0667 N per rod).
 constexpr double kMeasuredBondWeights = 25.1;
 
@@ -103,9 +105,12 @@ std::vector<std::string> Box2DEngine::caveats() const {
           "56.04 and 56.86 deg at 0.5, 0.25, 0.125 and 0.0625 ms with touching bonds, still rising "
           "(docs/benchmarks.md, study mini-B2-P0.0667-box2d); with bridges across gaps of 0.01 mm it read 52.58, "
           "58.04, 60.17 and 59.93 deg at 0.5, 0.25, 0.125 and 0.0625 ms, within 0.5 deg of converged only from "
-          "0.125 ms (study mini-B2-P0.0667-rup0.01mm-box2d)";
+          "0.125 ms (study mini-B2-P0.0667-rup0.01mm-box2d), and with more iterations it read 56.56 and 57.28 "
+          "deg at 0.5 ms (100/40, 200/80) and 0.36 deg more at 0.25 ms (100/40): at the default step the "
+          "iterations fall short too";
   if (bond_to_weight_ > kMeasuredBondWeights) text << "; " << weights << " weights is beyond the 25 measured";
-  text << ". Measure the step on the case: tools/bench-accuracy SCENE --settings \"default dt025 dt0125 dtref\"";
+  text << ". Measure the step and the iterations on the case: tools/bench-accuracy SCENE --settings \"default "
+          "dt025 dt0125 dtref it100 engref\"";
   return {text.str()};
 }
 
