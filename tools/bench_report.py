@@ -130,8 +130,8 @@ def is_engine_setting(runs_of_setting, scene_overrides=frozenset()):
 # protocol, for a study of the step (strong bonds, where halving the step moved degrees:
 # session 22); "engref", the finest engine setting at the scene's own protocol (tilt rate,
 # record interval), which judges engine settings alone where "ref" costs too much (B1).
-# dtref goes before engref: in a step study engref (a quarter of dtref's step count, twice
-# its iterations) is finer on neither axis, so it is one more setting there, and what more
+# dtref goes before engref: in a step study engref (a coarser step than dtref's, more
+# iterations) is finer on neither axis, so it is one more setting there, and what more
 # iterations do is said beside the reference (iterations_text).
 REFERENCES = ("ref", "dtref", "engref")
 
