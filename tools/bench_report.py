@@ -373,21 +373,25 @@ def last_halving_text(rows):
 ITERATIONS = ("velocity_iterations", "position_iterations")
 
 
+def iteration_counts(row):
+    """The (velocity, position) iterations a row ran, or None if it names no such counts."""
+    ran = dict(row["engine_settings_ran"] or ())
+    return tuple(ran[k] for k in ITERATIONS) if all(k in ran for k in ITERATIONS) else None
+
+
 def iteration_pairs(rows):
     """(more, fewer) row pairs that ran the same engine settings but for the iteration
     counts, `more` with more of both and `fewer` the next count below it that ran: what one
     raise of the iterations alone does at that step."""
     def rest(r):
-        return {k: v for k, v in dict(r["engine_settings_ran"]).items() if k not in ITERATIONS}
-    def counts(r):
-        return tuple(dict(r["engine_settings_ran"]).get(k, 0) for k in ITERATIONS)
-    ran = [r for r in rows if r["engine_settings_ran"] and r["engine_setting"]
-           and all(k in dict(r["engine_settings_ran"]) for k in ITERATIONS)]
+        return {k: v for k, v in r["engine_settings_ran"] if k not in ITERATIONS}
+    ran = [r for r in rows if r["engine_setting"] and iteration_counts(r)]
     pairs = []
     for a in ran:
-        below = [b for b in ran if rest(b) == rest(a) and all(x > y for x, y in zip(counts(a), counts(b)))]
+        below = [b for b in ran if rest(b) == rest(a)
+                 and all(x > y for x, y in zip(iteration_counts(a), iteration_counts(b)))]
         if below:
-            pairs.append((a, max(below, key=counts)))
+            pairs.append((a, max(below, key=iteration_counts)))
     return pairs
 
 
@@ -397,17 +401,16 @@ def iterations_text(rows):
     says whether the iterations are a second axis: judged at the finest step where they were
     raised, since there they come nearest to the reference's own step."""
     def counts(r):
-        return "/".join(str(dict(r["engine_settings_ran"])[k]) for k in ITERATIONS)
-    def step_ms(r):
-        return 1000 * dict(r["engine_settings_ran"]).get("time_step_s", 0.0)
+        return "/".join(map(str, iteration_counts(r)))
     measured = []
     for more, fewer in iteration_pairs(rows):
         diffs = [more["angles"][s] - fewer["angles"][s] for s in more["angles"] if s in fewer["angles"]]
         if diffs:
-            measured.append((step_ms(more), statistics.mean(diffs), more, fewer, len(diffs)))
+            step_ms = 1000 * dict(more["engine_settings_ran"]).get("time_step_s", 0.0)
+            measured.append((step_ms, statistics.mean(diffs), more, fewer, len(diffs)))
     if not measured:
         return ""
-    measured.sort(key=lambda m: (-m[0], counts(m[2])))
+    measured.sort(key=lambda m: (-m[0], iteration_counts(m[2])))
     parts = [f"{counts(more)} against {counts(fewer)} iterations at {ms:g} ms moved the angle by {diff:+.2f} deg "
              f"(`{more['setting']}` against `{fewer['setting']}`, {n} seed{'s' if n != 1 else ''})"
              for ms, diff, more, fewer, n in measured]
