@@ -51,8 +51,8 @@ std::string inertia_rolling_bias(double inertia_scale, double mu_r) {
          "inertia_scale 1; the scaling is validated only without rolling resistance (docs/dem-engine.md)";
 }
 
-// Above kStrongBondWeights (core/adhesion.h) the angle depends on the contact stiffness: the
-// shipped x0.01 was chosen on A1, A2 (7.7 weights) and B1, and at B2's 25 weights softer
+// Above kStrongBondWeights (core/adhesion.h) the angle depends on the contact stiffness: x0.01
+// held within 0.5 deg on A1, A2 (7.7 weights) and B1, but at B2's 25 weights softer
 // contacts read degrees lower (docs/results-session23.md), touching only or with bridges across
 // 0.01 mm gaps, and at either tilt rate: the strength itself depends on the stiffness
 // (docs/results-session24.md); with the bridges each tripling adds less, +0.54 deg from x0.01
