@@ -252,6 +252,7 @@ def plot(studies, png):
 
 
 DEFAULTS_HEADING = "Each engine's default, over all its studies"
+SHIPPED_HEADING = "What the scenes ship"
 KEPT_NOTE = ("*Kept from the previous page: this study's runs are not on the machine that wrote it "
              "(runs/ is not in git and a new machine starts empty), so the section is carried over "
              "as it was, not regenerated.*")
@@ -269,7 +270,8 @@ def previous_sections(page):
             sections[name] = [line]
         elif name is not None:
             sections[name].append(line)
-    sections.pop(DEFAULTS_HEADING, None)  # not a study: remade from the studies every time
+    for heading in (DEFAULTS_HEADING, SHIPPED_HEADING):  # not studies: remade every time
+        sections.pop(heading, None)
     for lines in sections.values():
         while lines and not lines[-1].strip():
             lines.pop()
@@ -349,6 +351,34 @@ def engine_defaults(within, kept, unreferenced):
                 lines.append(f"- {engine} at the paper's masses (inertia_scale 1): no setting is within "
                              f"{TOLERANCE_DEG} deg on all of its studies.")
     return lines + [""]
+
+
+SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"
+
+
+def shipped_settings(scenes=SCENES):
+    """Each tilt scene's `engines` block, read from the scene files so the page cannot drift
+    from them: where a scene's own study chose otherwise than the engine's default above, the
+    scene carries that choice (Box2D's 20/8 on A1 and A2, say), and why is written beside it
+    in docs/dem-engine.md and docs/findings.md."""
+    rows = []
+    for path in sorted(scenes.glob("*.json")) if scenes.is_dir() else []:
+        scene = json.loads(path.read_text())
+        if scene.get("kind", "tilt") != "tilt":  # the direct-shear scenes have no tilt test to choose for
+            continue
+        blocks = scene.get("engines", {})
+        cells = [", ".join(f"{k}={json.dumps(v)}" for k, v in blocks[e].items()) if blocks.get(e) else "the engine's defaults"
+                 for e in ("box2d", "dem")]
+        rows.append(f"| {path.stem} | {cells[0]} | {cells[1]} |")
+    if not rows:
+        return []
+    return [f"## {SHIPPED_HEADING}", "",
+            "The `engines` block of each case scene (scenes/*.json): what `tiltbox run` uses unless a `--set`",
+            "overrides it, on top of each engine's built-in defaults (Box2D: 0.5 ms, 50/20 iterations; the dem",
+            "engine: the paper's model, stiffness_scale 1). Where a scene's own study chose otherwise than the",
+            "default above, the scene carries that choice; the reason for each is in docs/dem-engine.md (the dem",
+            "engine) and docs/findings.md (Box2D).", "",
+            "| scene | box2d | dem |", "|---|---|---|", *rows, ""]
 
 
 def last_halving(rows):
@@ -608,7 +638,8 @@ def main():
     unreferenced = [n for n in studies if n not in within and n not in variant_names]
     unreferenced_variants = sorted(variant_names - set(variants))
     lines[len(header):len(header)] = (engine_defaults(within, kept, unreferenced)  # the page's conclusion first
-                                      + variant_choices(variants, unreferenced_variants))
+                                      + variant_choices(variants, unreferenced_variants)
+                                      + shipped_settings())
     for name, section in sorted(kept.items()):
         lines += section + [""]
         print(f"bench_report: {name} has no runs under {root} or {store}; its section is kept from {out}",

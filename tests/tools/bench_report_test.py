@@ -5,7 +5,9 @@ default must be the cheapest engine setting within 0.5 deg of its study's refere
 every study of the engine, matched by the settings it ran, not by its label."""
 import importlib.machinery
 import importlib.util
+import json
 import pathlib
+import tempfile
 import unittest
 
 TOOLS = pathlib.Path(__file__).resolve().parents[2] / "tools"
@@ -256,6 +258,36 @@ class SceneVariantTest(unittest.TestCase):
     def test_without_the_study_overrides_its_steps_would_not_be_engine_settings(self):
         rows = {r["setting"]: r for r in bench_report.summarize(self.variant_runs())}
         self.assertFalse(rows["dt025"]["engine_setting"])
+
+
+class ShippedSettingsTest(unittest.TestCase):
+    def test_each_tilt_scene_s_engines_block_is_listed_and_a_direct_shear_scene_is_not(self):
+        with tempfile.TemporaryDirectory() as d:
+            scenes = pathlib.Path(d)
+            (scenes / "A2.json").write_text(json.dumps({"engines": {"dem": {"stiffness_scale": 0.001},
+                                                                    "box2d": {"velocity_iterations": 20}}}))
+            (scenes / "B1.json").write_text(json.dumps({"box": {}}))
+            (scenes / "shear-I.json").write_text(json.dumps({"kind": "direct_shear"}))
+            lines = bench_report.shipped_settings(scenes)
+        rows = [line for line in lines if line.startswith("| ") and not line.startswith("| scene")]
+        self.assertEqual(rows, ["| A2 | velocity_iterations=20 | stiffness_scale=0.001 |",
+                                "| B1 | the engine's defaults | the engine's defaults |"])
+
+    def test_the_section_is_remade_each_time_not_kept_as_a_study(self):
+        with tempfile.TemporaryDirectory() as d:
+            page = pathlib.Path(d) / "benchmarks.md"
+            page.write_text("# Run time against error\n\n## What the scenes ship\n\n| A1 | x | y |\n\n"
+                            "## A1-box2d\n\nMade by:\n")
+            self.assertEqual(sorted(bench_report.previous_sections(page)), ["A1-box2d"])
+
+    def test_no_scenes_no_section(self):
+        with tempfile.TemporaryDirectory() as d:
+            self.assertEqual(bench_report.shipped_settings(pathlib.Path(d) / "missing"), [])
+
+    def test_the_repository_s_a2_ships_the_softer_dem_contacts(self):
+        rows = [line for line in bench_report.shipped_settings() if line.startswith("| A2 |")]
+        self.assertEqual(len(rows), 1)
+        self.assertIn("stiffness_scale=0.001", rows[0])
 
 
 if __name__ == "__main__":
