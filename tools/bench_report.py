@@ -286,7 +286,7 @@ def rows_of_section(lines):
     rows = []
     for line in lines:
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) != 14 or not cells[12 if kind == "CPU" else 11].replace(".", "").isdigit():
+        if len(cells) not in (14, 15) or not cells[12 if kind == "CPU" else 11].replace(".", "").isdigit():
             continue
         mean_abs = float(cells[6]) if cells[6] else None
         rows.append({"setting": cells[0].replace(" (Pareto)", ""), "mean_abs": mean_abs,
@@ -495,9 +495,20 @@ def planned_runs(commands):
     return planned
 
 
-def table_lines(rows, ref_name):
-    lines = [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name or 'ref'} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+def off_range(angle, experiment):
+    """How far an angle lies outside the experiment's range: 0 inside it, negative below
+    (the slope failed earlier than the lab's), positive above."""
+    if angle is None or not experiment:
+        return None
+    low, high = experiment
+    return angle - low if angle < low else angle - high if angle > high else 0.0
+
+
+def table_lines(rows, ref_name, experiment=None):
+    """The study's table; with the case's experiment range, each row's mean is also set
+    against it (issue 8: error against the reference and against the experiment)."""
+    lines = [f"| setting | overrides | seeds | failure angle per seed (deg) | mean | bias vs {ref_name or 'ref'} | mean abs err | max abs err | run-away angle per seed | run-away bias | run-away mean abs err | median wall (s) | median CPU (s) | ms/step | mean vs experiment |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     front = pareto(rows)
     for r in rows:
         per_seed = ", ".join(f"{s}: {a:.2f}" for s, a in sorted(r["angles"].items()))
@@ -506,7 +517,7 @@ def table_lines(rows, ref_name):
         lines.append(f"| {r['setting']}{mark} | {r['overrides']} | {len(r['seeds'])} | {per_seed} | {fmt(r['mean'])} | "
                      f"{fmt(r['bias'])} | {fmt(r['mean_abs'])} | {fmt(r['max_abs'])} | {per_seed_runaway} | "
                      f"{fmt(r['runaway_bias'])} | {fmt(r['runaway_mean_abs'])} | {r['wall']:.0f} | {fmt(r['cpu'], 0)} | "
-                     f"{r['ms_per_step']:.1f} |")
+                     f"{r['ms_per_step']:.1f} | {fmt(off_range(r['mean'], experiment))} |")
     return lines
 
 
@@ -523,7 +534,8 @@ def study_section(name, commands, runs, rows):
     if exp and scene:
         lines += [f"Experiment: none for a variant (its scene's case: {exp[0]}-{exp[1]} deg).", ""]
     elif exp:
-        lines += [f"Experiment: {exp[0]}-{exp[1]} deg.", ""]
+        lines += [f"Experiment: {exp[0]}-{exp[1]} deg (the last column: how far each setting's mean lies outside "
+                  "that range, 0 inside it, negative below).", ""]
     ref_name = reference_of(runs)
     if ref_name is None:
         lines += ["Neither the reference setting nor the default has run yet: no errors are computed.", ""]
@@ -545,7 +557,7 @@ def study_section(name, commands, runs, rows):
         lines += [f"The reference setting has not run yet: the errors below are differences to `{ref_name}`, "
                   "on the same seeds. They say how far each setting moves the angle from the current default, "
                   "not how far either is from converged, and no default is chosen from them.", ""]
-    lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""] + table_lines(rows, ref_name) + [""]
+    lines += [f"Cost: median {rows[0]['cost_kind']} time per run.", ""] + table_lines(rows, ref_name, None if scene else exp) + [""]
     planned = planned_runs(commands)
     done = {(st, sd) for st, by_seed in runs.items() for sd in by_seed}
     missing = sorted(planned - done)
@@ -613,6 +625,8 @@ def main():
              "record it); each study says which.",
              f"The chosen default is the cheapest engine setting whose mean |error| stays within {TOLERANCE_DEG} deg",
              "(the tilt rate and the record interval are the protocol, the scene's for both engines).",
+             "The last column sets each setting's mean against the experiment's range (0 inside it): how far",
+             "the model is from the lab, beside how far a setting is from the model converged.",
              "The run-away columns repeat the comparison for the run-away angle (the onset of sliding,",
              f"{1000 * RUNAWAY_M_PER_DEG:g} mm per degree over {RUNAWAY_WINDOW_DEG} deg; docs/failure-criteria.md).",
              "Box2D 2.4.1 has no sub-steps (Box2D v3 has): n sub-steps of one step would be n Box2D steps of",

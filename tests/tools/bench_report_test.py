@@ -260,6 +260,24 @@ class SceneVariantTest(unittest.TestCase):
         self.assertFalse(rows["dt025"]["engine_setting"])
 
 
+class ExperimentColumnTest(unittest.TestCase):
+    def test_a_mean_is_set_against_the_experiment_range(self):
+        self.assertEqual(bench_report.off_range(24.0, [23.0, 25.0]), 0.0)
+        self.assertAlmostEqual(bench_report.off_range(21.5, [23.0, 25.0]), -1.5)
+        self.assertAlmostEqual(bench_report.off_range(25.75, [23.0, 25.0]), 0.75)
+        self.assertIsNone(bench_report.off_range(None, [23.0, 25.0]))
+        self.assertIsNone(bench_report.off_range(24.0, None))
+
+    def test_the_table_s_last_cell_is_the_distance_and_a_variant_leaves_it_empty(self):
+        setting_runs = {"ref": {1: run(21.0, 100.0, FINE)}, "default": {1: run(22.0, 10.0, SLOW)}}
+        rows = bench_report.summarize(setting_runs)
+        cells = lambda line: [c.strip() for c in line.strip().strip("|").split("|")]
+        case = [cells(l) for l in bench_report.table_lines(rows, "ref", [23.0, 25.0])[2:]]
+        self.assertEqual({c[0].split()[0]: c[-1] for c in case}, {"ref": "-2.00", "default": "-1.00"})
+        variant = [cells(l) for l in bench_report.table_lines(rows, "ref", None)[2:]]
+        self.assertEqual({c[-1] for c in variant}, {""})
+
+
 class ShippedSettingsTest(unittest.TestCase):
     def test_each_tilt_scene_s_engines_block_is_listed_and_a_direct_shear_scene_is_not(self):
         with tempfile.TemporaryDirectory() as d:
