@@ -19,6 +19,7 @@ import sys
 
 TOLERANCE_DEG = 0.5  # issue 8: the default is the fastest setting within this of the reference
 RUNAWAY_M_PER_DEG, RUNAWAY_WINDOW_DEG = 0.005, 0.2  # FailureSpec's defaults (src/core/scene.h)
+SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"  # what the scenes ship is read from here
 
 
 def first_runaway(x, y, rate, window):
@@ -351,9 +352,6 @@ def engine_defaults(within, kept, unreferenced):
                 lines.append(f"- {engine} at the paper's masses (inertia_scale 1): no setting is within "
                              f"{TOLERANCE_DEG} deg on all of its studies.")
     return lines + [""]
-
-
-SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"
 
 
 def shipped_settings(scenes=SCENES):
