@@ -365,15 +365,15 @@ def shipped_settings(scenes=SCENES):
         if scene.get("kind", "tilt") != "tilt":  # the direct-shear scenes have no tilt test to choose for
             continue
         blocks = scene.get("engines", {})
-        cells = [", ".join(f"{k}={json.dumps(v)}" for k, v in blocks[e].items()) if blocks.get(e) else "the engine's defaults"
-                 for e in ("box2d", "dem")]
+        cells = [", ".join(f"{k}={json.dumps(v)}" for k, v in blocks[e].items()) if blocks.get(e)
+                 else "the engine's defaults" for e in ("box2d", "dem")]
         rows.append(f"| {path.stem} | {cells[0]} | {cells[1]} |")
     if not rows:
         return []
     return [f"## {SHIPPED_HEADING}", "",
             "The `engines` block of each case scene (scenes/*.json): what `tiltbox run` uses unless a `--set`",
-            "overrides it, on top of each engine's built-in defaults (Box2D: 0.5 ms, 50/20 iterations; the dem",
-            "engine: the paper's model, stiffness_scale 1). Where a scene's own study chose otherwise than the",
+            "overrides it, on top of each engine's built-in defaults (tabulated in docs/scene-format.md, so they",
+            "are not restated here). Where a scene's own study chose otherwise than the",
             "default above, the scene carries that choice; the reason for each is in docs/dem-engine.md (the dem",
             "engine) and docs/findings.md (Box2D).", "",
             "| scene | box2d | dem |", "|---|---|---|", *rows, ""]
