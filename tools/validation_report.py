@@ -81,7 +81,9 @@ def merged_rows(current, archived):
     return list(by_label.values())
 
 
-def write_archive(store, rows, invocation):
+def write_archive(store, rows, invocation, finished_here):
+    """Archive every finished run and list the invocation behind them. An invocation none of
+    whose runs finished (a sweep stopped early) adds no row, so it is not listed as a source."""
     store.mkdir(parents=True, exist_ok=True)
     finished = [r for r in rows if r["status"] == "completed"]
     fields = list(dict.fromkeys(f for r in finished for f in r))
@@ -90,7 +92,7 @@ def write_archive(store, rows, invocation):
         w.writeheader()
         w.writerows(sorted(finished, key=lambda r: r["label"]))
     invocations = read_lines(store / "commands.txt")
-    if invocation not in invocations:
+    if finished_here and invocation not in invocations:
         invocations.append(invocation)
     (store / "commands.txt").write_text("\n".join(invocations) + "\n")
     return invocations
@@ -111,7 +113,8 @@ def main():
     args = [a for a in sys.argv[1:] if a != "--replace"]
     folder, out = pathlib.Path(args[0]), pathlib.Path(args[1])
     store = out.parent / "data" / "validation"
-    rows = merged_rows(read_rows(folder / "results.csv"), read_rows(store / "results.csv"))
+    here = read_rows(folder / "results.csv")
+    rows = merged_rows(here, read_rows(store / "results.csv"))
     if not rows:  # the runs are not in git: never overwrite a committed table with an empty one
         sys.exit(f"validation_report: no finished run under {folder} or {store}; {out} left as it is")
     command = (folder / "command.txt").read_text().strip() if (folder / "command.txt").exists() else "tools/validate"
@@ -125,7 +128,8 @@ def main():
     presets = sorted({k[2] for k in groups}, key=lambda p: (p != "rods-paper", p))
     if "--replace" not in sys.argv:
         refuse_to_drop_rows(out, groups, f"neither {folder} nor {store}")
-    invocations = write_archive(store, rows, f"{command}  # at commit {commit}")
+    finished_here = any(r["status"] == "completed" for r in here)
+    invocations = write_archive(store, rows, f"{command}  # at commit {commit}", finished_here)
     lines = ["# Validation: every case against the experiments", "",
              "Made by these invocations, each a resumable `tiltbox sweep` (runs/validation/; the finished",
              "runs archived in docs/data/validation/, so a later machine adds to the table):", ""]

@@ -71,6 +71,20 @@ class ReportTest(unittest.TestCase):
         self.assertIn("dem - box2d +1.00 deg", self.page.read_text())
         self.assertNotIn("value in brackets", self.page.read_text())  # said only where a case is varied
 
+    def test_an_invocation_lists_itself_only_once_a_run_of_it_has_finished(self):
+        commands = self.archive.parent / "commands.txt"
+        write_csv(self.archive, [row("A1", "dem", "rods-paper", 1, 22.0, wall="400")])
+        write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, "", status="failed")])
+        (self.runs / "command.txt").write_text("tools/validate --cases B1\n")
+        (self.runs / "commit.txt").write_text("abc1234\n")
+        self.assertEqual(self.report().returncode, 0)
+        self.assertNotIn("--cases B1", commands.read_text())
+        self.assertNotIn("--cases B1", self.page.read_text())
+        write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, 21.0, wall="100")])
+        self.assertEqual(self.report().returncode, 0)
+        self.assertIn("tools/validate --cases B1  # at commit abc1234", commands.read_text())
+        self.assertIn("tools/validate --cases B1  # at commit abc1234", self.page.read_text())
+
     def test_a_measured_row_without_runs_is_not_dropped_unless_asked(self):
         write_csv(self.runs / "results.csv", [row("A1", "box2d", "rods-paper", 1, 21.0, wall="100")])
         self.assertEqual(self.report().returncode, 0)
