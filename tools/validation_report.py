@@ -136,7 +136,7 @@ def main():
     lines += [f"    {c}" for c in invocations] + [""]
     table, angles_by_seed = case_table(groups)
     means = {k: statistics.mean(v.values()) if v else None for k, v in angles_by_seed.items()}
-    lines += table + ordering_section(means, presets) + moisture_section(means, presets)
+    lines += table + ordering_section(means, presets) + moisture_section(angles_by_seed, presets)
     lines += engines_section(angles_by_seed, presets)
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
@@ -215,23 +215,34 @@ def ordering_section(means, presets):
     return lines
 
 
-def moisture_section(means, presets):
+def moisture_section(angles_by_seed, presets):
+    """The rise from each dry case to its moist one, paired on the packing seeds both have
+    finished (the moist scene is the dry one's packing, wetted), so the packing's scatter
+    cancels as it does between the engines; a dry mean over more seeds is said beside it."""
     lines = ["", "## From dry to moist", "",
              "The experiments: A1 23-25 -> A2 29-29.5 deg, B1 24-26.5 -> B2 29-29.5 deg (about +5 deg); "
-             "the paper's DEM: A1 25 -> A2 30 deg.", ""]
+             "the paper's DEM: A1 25 -> A2 30 deg. Paired on the packing seeds both cases have finished.", ""]
     # Each moist case, as shipped and as varied (a scaled bridge force, say), from its dry one.
     pairs = [(dry, moist) for dry, scene in (("A1", "A2"), ("B1", "B2"))
-             for moist in sorted({k[0] for k in means if scene_of(k[0]) == scene} | {scene})]
+             for moist in sorted({k[0] for k in angles_by_seed if scene_of(k[0]) == scene} | {scene})]
     for engine in ("box2d", "dem"):
         for preset in presets:
             for dry, moist in pairs:
-                a, b = means.get((dry, engine, preset)), means.get((moist, engine, preset))
-                if a is None and b is None:
+                a, b = angles_by_seed.get((dry, engine, preset), {}), angles_by_seed.get((moist, engine, preset), {})
+                if not a and not b:
                     continue
-                if a is None or b is None:
-                    lines.append(f"- {engine}, {preset}, {dry} -> {moist}: not both run yet.")
+                seeds = sorted(set(a) & set(b), key=int)
+                where = f"- {engine}, {preset}, {dry} -> {moist}"
+                if not a or not b:
+                    lines.append(f"{where}: not both run yet.")
+                elif not seeds:
+                    lines.append(f"{where}: no packing seed run on both yet.")
                 else:
-                    lines.append(f"- {engine}, {preset}, {dry} -> {moist}: {a:.2f} -> {b:.2f} deg, {b - a:+.2f} deg.")
+                    dry_mean, moist_mean = statistics.mean(a[s] for s in seeds), statistics.mean(b[s] for s in seeds)
+                    extra = (f" ({dry} over all its {len(a)} seeds: {statistics.mean(a.values()):.2f})"
+                             if len(a) > len(seeds) else "")
+                    lines.append(f"{where}, seed{'s' if len(seeds) > 1 else ''} {', '.join(seeds)}: "
+                                 f"{dry_mean:.2f} -> {moist_mean:.2f} deg, {moist_mean - dry_mean:+.2f} deg{extra}.")
     return lines
 
 

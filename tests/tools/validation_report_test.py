@@ -126,13 +126,24 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(table_row(self.page, "B2", "box2d", "rods-paper")[4], "40.00")
         text = self.page.read_text()
         self.assertIn("value in brackets", text)
-        self.assertIn("B1 -> B2 (force_N = 0.0667): 21.20 -> 31.60 deg, +10.40 deg", text)
-        self.assertIn("B1 -> B2: 21.20 -> 40.00 deg, +18.80 deg", text)
+        self.assertIn("B1 -> B2 (force_N = 0.0667), seed 1: 21.20 -> 31.60 deg, +10.40 deg", text)
+        self.assertIn("B1 -> B2, seed 1: 21.20 -> 40.00 deg, +18.80 deg", text)
         # The archive keeps the varied run apart, and a machine without the runs keeps its row.
         (self.runs / "results.csv").unlink()
         write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, 21.2, wall="2000")])
         self.assertEqual(self.report().returncode, 0)
         self.assertEqual(table_row(self.page, "B2 (force_N = 0.0667)", "box2d", "rods-paper")[4], "31.60")
+
+    def test_the_rise_from_dry_to_moist_pairs_the_seeds_both_have_run(self):
+        # B1 has two seeds, B2 one: the rise compares seed 1 with seed 1 (33.0 - 21.0 = +12.0),
+        # not B2's seed 1 with B1's two-seed mean (33.0 - 20.5 = +12.5), which says it beside.
+        write_csv(self.runs / "results.csv", [row("B1", "box2d", "rods-paper", 1, 21.0), row("B1", "box2d", "rods-paper", 2, 20.0),
+                                              row("B2", "box2d", "rods-paper", 1, 33.0), row("A1", "dem", "rods-paper", 2, 22.0),
+                                              row("A2", "dem", "rods-paper", 1, 32.0)])
+        self.assertEqual(self.report().returncode, 0)
+        text = self.page.read_text()
+        self.assertIn("- box2d, rods-paper, B1 -> B2, seed 1: 21.00 -> 33.00 deg, +12.00 deg (B1 over all its 2 seeds: 20.50).", text)
+        self.assertIn("- dem, rods-paper, A1 -> A2: no packing seed run on both yet.", text)
 
     def test_a_seed_that_never_failed_gives_the_slope_it_held_to(self):
         held = row("C2", "box2d", "rods-paper", 1, None, wall="8000")
