@@ -257,7 +257,7 @@ def engines_section(angles_by_seed, presets):
             if seeds:
                 diff = statistics.mean(b[s] - a[s] for s in seeds)
                 verdict = "within 1 deg" if abs(diff) <= 1.0 else "more than 1 deg apart"
-                lines.append(f"- {case}, {preset}, seeds {', '.join(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
+                lines.append(f"- {case}, {preset}, seed{'s' if len(seeds) > 1 else ''} {', '.join(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
                              f"dem {statistics.mean(b[s] for s in seeds):.2f}, dem - box2d {diff:+.2f} deg: {verdict}.")
     return lines
 
