@@ -454,6 +454,7 @@ TEST(LongRun, SegmentsKilledAndParkedEndAsTheUninterruptedRun) {
   EXPECT_EQ(carried.at("steps"), whole.at("steps"));
   EXPECT_EQ(read_bytes(store + "/small/out/series.csv"), read_bytes(dir.file("whole/series.csv")));
   EXPECT_FALSE(std::filesystem::exists(store + "/small/out/checkpoint.bin"));
+  EXPECT_FALSE(std::filesystem::exists(store + "/small/out/.tiltbox.lock"));  // not parked in git
   // Once completed, a further call only says so.
   EXPECT_EQ(run_shell(segment(2)), 0);
   EXPECT_EQ(read_json(store + "/small/run.json").at("segments").size(), segments.size());
