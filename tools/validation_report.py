@@ -215,6 +215,11 @@ def ordering_section(means, presets):
     return lines
 
 
+def seeds_named(seeds):
+    """'seed 1' or 'seeds 1, 2': the packing seeds a paired comparison rests on."""
+    return f"seed{'s' if len(seeds) > 1 else ''} {', '.join(seeds)}"
+
+
 def moisture_section(angles_by_seed, presets):
     """The rise from each dry case to its moist one, paired on the packing seeds both have
     finished (the moist scene is the dry one's packing, wetted), so the packing's scatter
@@ -241,7 +246,7 @@ def moisture_section(angles_by_seed, presets):
                     dry_mean, moist_mean = statistics.mean(a[s] for s in seeds), statistics.mean(b[s] for s in seeds)
                     extra = (f" ({dry} over all its {len(a)} seeds: {statistics.mean(a.values()):.2f})"
                              if len(a) > len(seeds) else "")
-                    lines.append(f"{where}, seed{'s' if len(seeds) > 1 else ''} {', '.join(seeds)}: "
+                    lines.append(f"{where}, {seeds_named(seeds)}: "
                                  f"{dry_mean:.2f} -> {moist_mean:.2f} deg, {moist_mean - dry_mean:+.2f} deg{extra}.")
     return lines
 
@@ -257,7 +262,7 @@ def engines_section(angles_by_seed, presets):
             if seeds:
                 diff = statistics.mean(b[s] - a[s] for s in seeds)
                 verdict = "within 1 deg" if abs(diff) <= 1.0 else "more than 1 deg apart"
-                lines.append(f"- {case}, {preset}, seed{'s' if len(seeds) > 1 else ''} {', '.join(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
+                lines.append(f"- {case}, {preset}, {seeds_named(seeds)}: box2d {statistics.mean(a[s] for s in seeds):.2f}, "
                              f"dem {statistics.mean(b[s] for s in seeds):.2f}, dem - box2d {diff:+.2f} deg: {verdict}.")
     return lines
 
