@@ -55,7 +55,8 @@ add_test(NAME ReinforcementReport.TablesWhatTheNailsCarried
 add_test(NAME NailAngleReport.TablesTheStudyAgainstSigma3
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/nail_angle_report_test.py)
 # tools/validate itself, run with this build's binary: --report-only tabulates the folder's
-# own sweep and leaves its sweep.json as the run wrote it.
+# own sweep and leaves its sweep.json as the run wrote it; --long-run tabulates a completed
+# tools/long-run as the sweep would have.
 add_test(NAME Validate.ReportOnlyKeepsTheFoldersSweep
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/validate_test.py)
 set_tests_properties(Validate.ReportOnlyKeepsTheFoldersSweep PROPERTIES
