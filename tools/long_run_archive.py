@@ -17,8 +17,8 @@ the page with the invocation `tools/validate --long-run NAME  # at commit C`.
 Engine settings (`--set /engines/...`) do not name the row: the table holds one row per
 case, engine and preset, and a calibrated dem case can run only with settings of its own
 (docs/dem-engine.md); the source says which. So two long runs of one case, engine and preset
-share a row: the second is refused unless --replace puts it in the first's place. Exit 2, with the file named, when the run has
-not completed or its command cannot be read.
+share a row: the second is refused unless --replace puts it in the first's place. Exit 2, with
+the file named, when the run has not completed or its command cannot be read.
 """
 import csv
 import json
