@@ -61,3 +61,8 @@ add_test(NAME Validate.ReportOnlyKeepsTheFoldersSweep
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/validate_test.py)
 set_tests_properties(Validate.ReportOnlyKeepsTheFoldersSweep PROPERTIES
                      ENVIRONMENT "TILTBOX_BIN=$<TARGET_FILE:tiltbox>")
+# tools/convergence refuses bad input before it starts a study (exit 2, the file and JSON path).
+add_test(NAME Convergence.RefusesBadInput
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/convergence_test.py)
+set_tests_properties(Convergence.RefusesBadInput PROPERTIES
+                     ENVIRONMENT "TILTBOX_BIN=$<TARGET_FILE:tiltbox>")
