@@ -28,6 +28,8 @@ import subprocess
 import sys
 import tempfile
 
+from validation_report import read_rows  # the archive's reader, beside this script
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -94,16 +96,11 @@ def what_ran(run, run_json):
     return scene_file, engine, seed, preset, varied, settings
 
 
-def read_rows(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
-
-
 def refuse_to_replace_another_run(archive, label, where, replace):
     """Engine settings do not name a row, so two long runs of one case, engine and preset (B1
     at two stiffnesses, say) share a label: the second must not put itself in the first's
     place unless told to."""
-    if replace or not archive.exists():
+    if replace:
         return
     for row in read_rows(archive):
         if row["label"] == label and not row.get("source", "").startswith(str(where) + " "):
