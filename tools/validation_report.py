@@ -2,8 +2,8 @@
 """docs/validation.md from a validation sweep (tools/validate): per case, engine and
 material preset, the failure angle's mean and range over packing seeds against the
 experiment and the paper's DEM, the failure mode and depth, and the run time; then the
-ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2), the rise
-from dry to moist (A1 -> A2, B1 -> B2; the paper: about +5 deg) and the agreement of the
+ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2), what each
+reinforcement adds over B1 frozen as deep, the rise from dry to moist (A1 -> A2, B1 -> B2; the paper: about +5 deg) and the agreement of the
 two engines (issue 5: within 1 deg).
 
     tools/validation_report.py runs/validation docs/validation.md [--replace]
@@ -24,6 +24,7 @@ cases, which is of the scenes as shipped.
 """
 import csv
 import json
+import re
 import pathlib
 import statistics
 import sys
@@ -136,7 +137,8 @@ def main():
     lines += [f"    {c}" for c in invocations] + [""]
     table, angles_by_seed = case_table(groups)
     means = {k: statistics.mean(v.values()) if v else None for k, v in angles_by_seed.items()}
-    lines += table + ordering_section(means, presets) + moisture_section(angles_by_seed, presets)
+    lines += table + ordering_section(means, presets) + reinforcement_section(groups, angles_by_seed, presets)
+    lines += moisture_section(angles_by_seed, presets)
     lines += engines_section(angles_by_seed, presets)
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
@@ -212,6 +214,77 @@ def ordering_section(means, presets):
             holds = m["B1"] < min(m["C1"], m["D1"]) and max(m["C1"], m["D1"]) < min(m["D2"], m["C2"])
             order = " < ".join(f"{c} {v:.2f}" for c, v in sorted(m.items(), key=lambda kv: kv[1]))
             lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}.")
+    return lines
+
+
+SCENES = pathlib.Path(__file__).resolve().parents[1] / "scenes"
+FREEZE = "/tilt/freeze_below_depth_m"
+
+
+def varied_values(run):
+    """The scene values a run changed (its sweep parameters but the material)."""
+    return {p: v for p, v in run.items() if p.startswith("/") and p != "/material" and v}
+
+
+def frozen_depth(scene, varied):
+    """The depth below which a case's bed is frozen: the value it varied, else its scene's
+    (scenes/NAME.json as it is now; the reinforced scenes have frozen at these depths since
+    before the validation sweep existed)."""
+    if FREEZE in varied:
+        return float(varied[FREEZE])
+    tilt = json.loads((SCENES / f"{scene}.json").read_text()).get("tilt", {})
+    return float(tilt.get("freeze_below_depth_m", 0.0))
+
+
+def stiffness_of(run):
+    """The contact stiffness a run used, as far as its row tells: a long run's source names
+    a stiffness other than the scene's (`stiffness x0.001`); every other run used the scene's."""
+    found = re.search(r"stiffness x[0-9.]+", run.get("source", ""))
+    return found.group(0) if found else "the scene's stiffness"
+
+
+def reinforcement_section(groups, angles_by_seed, presets):
+    """Each stabilized case against the unreinforced slope on the same packing seeds and
+    frozen as deep: on Box2D the free depth alone moves B1 by up to 1.6 deg (docs/economy.md),
+    as much as the nails are meant to add, so D1 and D2 (frozen below 13 cm) are paired with
+    a B1 frozen below 13 cm, not with the B1 of the table (10 cm)."""
+    lines = ["", "## What each reinforcement adds", "",
+             "Each stabilized case against B1 on the same packing seeds and frozen as deep (on Box2D the",
+             "free depth alone moves B1's angle by up to 1.6 deg, docs/economy.md), beside the lab's gain",
+             "between the midpoints of the two experiment ranges. The frozen depth is the scene's",
+             "`tilt.freeze_below_depth_m` unless the case varied it.", ""]
+    controls = {}  # (engine, preset, frozen depth) -> the B1 case frozen so, varied in nothing else
+    for (case, engine, preset), runs in groups.items():
+        varied = varied_values(runs[0])
+        if scene_of(case) == "B1" and set(varied) <= {FREEZE}:
+            controls[(engine, preset, frozen_depth("B1", varied))] = (case, runs[0])
+    reinforced = sorted((k for k in groups if scene_of(k[0]) in ("C1", "C2", "D1", "D2")),
+                        key=lambda k: (k[1], presets.index(k[2]), CASES.index(scene_of(k[0])), k[0]))
+    for key in reinforced:
+        case, engine, preset = key
+        runs = groups[key]
+        depth = frozen_depth(scene_of(case), varied_values(runs[0]))
+        where = f"- {engine}, {preset}, {case}"
+        control = controls.get((engine, preset, depth))
+        angles = angles_by_seed.get(key, {})
+        if control is None:
+            lines.append(f"{where}: no B1 frozen below {100 * depth:g} cm run yet.")
+            continue
+        base = angles_by_seed.get((control[0], engine, preset), {})
+        seeds = sorted(set(angles) & set(base), key=int)
+        if not seeds:
+            lines.append(f"{where} over {control[0]}: no packing seed failed on both yet.")
+            continue
+        lab = ""
+        if runs[0]["experiment_low_deg"] and control[1]["experiment_low_deg"]:
+            mid = lambda r: (float(r["experiment_low_deg"]) + float(r["experiment_high_deg"])) / 2
+            lab = f" (lab {mid(runs[0]) - mid(control[1]):+.2f})"
+        b, c = statistics.mean(base[s] for s in seeds), statistics.mean(angles[s] for s in seeds)
+        # A long run may have used another stiffness than the scene's; only its source says so.
+        stiffness = [stiffness_of(r) for r in (control[1], runs[0])]
+        unlike = "" if stiffness[0] == stiffness[1] else (
+            f"; not a clean pair: {control[0]} ran at {stiffness[0]}, {case} at {stiffness[1]}")
+        lines.append(f"{where} over {control[0]}, {seeds_named(seeds)}: {b:.2f} -> {c:.2f} deg, {c - b:+.2f}{lab}{unlike}.")
     return lines
 
 

@@ -145,6 +145,35 @@ class ReportTest(unittest.TestCase):
         self.assertIn("- box2d, rods-paper, B1 -> B2, seed 1: 21.00 -> 33.00 deg, +12.00 deg (B1 over all its 2 seeds: 20.50).", text)
         self.assertIn("- dem, rods-paper, A1 -> A2: no packing seed run on both yet.", text)
 
+    def test_a_reinforced_case_is_paired_with_b1_frozen_as_deep(self):
+        # The scenes freeze C1 below 10 cm as B1, D1 below 13 cm: D1 must be paired with the B1
+        # frozen below 13 cm (20.0), not with the B1 of the table (21.0).
+        def ranged(r, low, high):
+            r["experiment_low_deg"], r["experiment_high_deg"] = str(low), str(high)
+            return r
+        deep = ranged(row("B1", "box2d", "rods-paper", 1, 20.0), 24.0, 26.5)
+        deep["/tilt/freeze_below_depth_m"] = "0.13"
+        deep["label"] += "-freeze_below_depth_m=0.13"
+        freed = ranged(row("C1", "box2d", "rods-paper", 1, 24.0), 27.0, 29.0)
+        freed["/tilt/freeze_below_depth_m"] = "0.15"
+        freed["label"] += "-freeze_below_depth_m=0.15"
+        stiffer = ranged(row("C2", "box2d", "rods-paper", 1, 26.0), 31.0, 32.0)
+        stiffer["source"] = "docs/data/long-runs/C2 (tools/long-run, stiffness x0.001)"
+        write_csv(self.runs / "results.csv", [
+            ranged(row("B1", "box2d", "rods-paper", 1, 21.0), 24.0, 26.5), deep, freed, stiffer,
+            ranged(row("C1", "box2d", "rods-paper", 1, 25.0), 27.0, 29.0),
+            ranged(row("D1", "box2d", "rods-paper", 1, 20.5), 27.0, 29.0),
+            ranged(row("D2", "box2d", "rods-paper", 2, 21.0), 29.0, 32.0)])
+        self.assertEqual(self.report().returncode, 0)
+        text = self.page.read_text()
+        # Lab gains between range midpoints: C1 28.0 - 25.25, D1 the same.
+        self.assertIn("- box2d, rods-paper, C1 over B1, seed 1: 21.00 -> 25.00 deg, +4.00 (lab +2.75).", text)
+        self.assertIn("- box2d, rods-paper, D1 over B1 (freeze_below_depth_m = 0.13), seed 1: "
+                      "20.00 -> 20.50 deg, +0.50 (lab +2.75).", text)
+        self.assertIn("- box2d, rods-paper, D2 over B1 (freeze_below_depth_m = 0.13): no packing seed failed on both yet.", text)
+        self.assertIn("- box2d, rods-paper, C1 (freeze_below_depth_m = 0.15): no B1 frozen below 15 cm run yet.", text)
+        self.assertIn("+5.00 (lab +6.25); not a clean pair: B1 ran at the scene's stiffness, C2 at stiffness x0.001.", text)
+
     def test_a_seed_that_never_failed_gives_the_slope_it_held_to(self):
         held = row("C2", "box2d", "rods-paper", 1, None, wall="8000")
         held["held_to_slope_deg"] = "47.094"  # the box's limit, far past the 23-25 deg range
