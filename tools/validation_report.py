@@ -137,7 +137,7 @@ def main():
     lines += [f"    {c}" for c in invocations] + [""]
     table, angles_by_seed = case_table(groups)
     means = {k: statistics.mean(v.values()) if v else None for k, v in angles_by_seed.items()}
-    lines += table + ordering_section(means, presets) + reinforcement_section(groups, angles_by_seed, presets)
+    lines += table + ordering_section(groups, means, presets) + reinforcement_section(groups, angles_by_seed, presets)
     lines += moisture_section(angles_by_seed, presets)
     lines += engines_section(angles_by_seed, presets)
     out.write_text("\n".join(lines) + "\n")
@@ -201,7 +201,7 @@ def case_table(groups):
     return lines, angles_by_seed
 
 
-def ordering_section(means, presets):
+def ordering_section(groups, means, presets):
     lines = ["", "## Ordering of the stabilized cases", "",
              "The experiments: B1 < C1 ~ D1 < D2 ~ C2 (MODEL.md section 5).", ""]
     for engine in ("box2d", "dem"):
@@ -213,7 +213,12 @@ def ordering_section(means, presets):
                 continue
             holds = m["B1"] < min(m["C1"], m["D1"]) and max(m["C1"], m["D1"]) < min(m["D2"], m["C2"])
             order = " < ".join(f"{c} {v:.2f}" for c, v in sorted(m.items(), key=lambda kv: kv[1]))
-            lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}.")
+            by_stiffness = {}
+            for c in m:
+                by_stiffness.setdefault(stiffness_of(groups[(c, engine, preset)][0]), []).append(c)
+            unlike = "" if len(by_stiffness) == 1 else ("; not one model's order: " + "; ".join(
+                f"{', '.join(cs)} at {k}" for k, cs in sorted(by_stiffness.items())))
+            lines.append(f"- {engine}, {preset}: {order}: the ordering {'holds' if holds else 'does not hold'}{unlike}.")
     return lines
 
 

@@ -173,6 +173,9 @@ class ReportTest(unittest.TestCase):
         self.assertIn("- box2d, rods-paper, D2 over B1 (freeze_below_depth_m = 0.13): no packing seed failed on both yet.", text)
         self.assertIn("- box2d, rods-paper, C1 (freeze_below_depth_m = 0.15): no B1 frozen below 15 cm run yet.", text)
         self.assertIn("+5.00 (lab +6.25); not a clean pair: B1 ran at the scene's stiffness, C2 at stiffness x0.001.", text)
+        # The ordering of the five cases says so too: its cases are not all one model.
+        self.assertIn("the ordering does not hold; not one model's order: C2 at stiffness x0.001; "
+                      "B1, C1, D1, D2 at the scene's stiffness.", text)
 
     def test_a_seed_that_never_failed_gives_the_slope_it_held_to(self):
         held = row("C2", "box2d", "rods-paper", 1, None, wall="8000")
