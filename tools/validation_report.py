@@ -3,8 +3,8 @@
 material preset, the failure angle's mean and range over packing seeds against the
 experiment and the paper's DEM, the failure mode and depth, and the run time; then the
 ordering of the stabilized cases (MODEL.md section 5: B1 < C1 ~ D1 < D2 ~ C2), what each
-reinforcement adds over B1 frozen as deep, the rise from dry to moist (A1 -> A2, B1 -> B2; the paper: about +5 deg) and the agreement of the
-two engines (issue 5: within 1 deg).
+reinforcement adds over B1 frozen as deep, the rise from dry to moist (A1 -> A2, B1 -> B2;
+the paper: about +5 deg) and the agreement of the two engines (issue 5: within 1 deg).
 
     tools/validation_report.py runs/validation docs/validation.md [--replace]
 
@@ -232,9 +232,10 @@ def varied_values(run):
 
 
 def frozen_depth(scene, varied):
-    """The depth below which a case's bed is frozen: the value it varied, else its scene's
-    (scenes/NAME.json as it is now; the reinforced scenes have frozen at these depths since
-    before the validation sweep existed)."""
+    """The depth below which a case's bed is frozen: the value it varied, else its scene's,
+    read from scenes/NAME.json as it is now. Every archived row of B1, C and D postdates the
+    depths these scenes ship (C and D froze at them from 2b25604, before the earliest archived
+    page, 7f2bd18); a scene whose depth changes must have its rows rerun."""
     if FREEZE in varied:
         return float(varied[FREEZE])
     tilt = json.loads((SCENES / f"{scene}.json").read_text()).get("tilt", {})
