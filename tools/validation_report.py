@@ -24,8 +24,8 @@ cases, which is of the scenes as shipped.
 """
 import csv
 import json
-import re
 import pathlib
+import re
 import statistics
 import sys
 
@@ -43,14 +43,19 @@ def scene_of(case):
     return case.split(" ", 1)[0]
 
 
+def varied_values(run):
+    """The scene values a run changed: the sweep's parameters but the material, which is a
+    column of the table."""
+    return {p: v for p, v in run.items() if p.startswith("/") and p != "/material" and v}
+
+
 def case_of(run):
-    """A run's case: its scene, and the scene values it changed (the sweep's parameters but
-    the material, which is a column of the table), if any."""
-    varied = [(p, v) for p, v in run.items() if p.startswith("/") and p != "/material" and v]
+    """A run's case: its scene, and the scene values it changed, if any."""
+    varied = varied_values(run)
     if not varied:
         return run["scene"]
     # A string value is JSON text, quotes and all, as the material's is (main strips those too).
-    named = (pointer.rsplit("/", 1)[-1] + " = " + value.strip('"') for pointer, value in varied)
+    named = (pointer.rsplit("/", 1)[-1] + " = " + value.strip('"') for pointer, value in varied.items())
     return run["scene"] + " (" + ", ".join(named) + ")"
 
 
@@ -224,11 +229,6 @@ def ordering_section(groups, means, presets):
 
 SCENES = pathlib.Path(__file__).resolve().parents[1] / "scenes"
 FREEZE = "/tilt/freeze_below_depth_m"
-
-
-def varied_values(run):
-    """The scene values a run changed (its sweep parameters but the material)."""
-    return {p: v for p, v in run.items() if p.startswith("/") and p != "/material" and v}
 
 
 def frozen_depth(scene, varied):
