@@ -162,6 +162,7 @@ TEST(Sweep, ARunThatNeverFailsReportsTheSlopeItHeldTo) {
   EXPECT_EQ(csv_cell(header, row, "status"), "completed") << row;
   EXPECT_EQ(csv_cell(header, row, "failure_angle_deg"), "") << row;
   EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "") << row;  // it did not fail at all
+  EXPECT_EQ(csv_cell(header, row, "runaway_angle_deg"), "") << row;     // nor run away
   EXPECT_NEAR(std::stod(csv_cell(header, row, "held_to_slope_deg")), held, 1e-9) << row;
   char text[32];
   std::snprintf(text, sizeof text, "none by %.2f", held);
@@ -183,6 +184,9 @@ TEST(Sweep, ARunWhoseSlopeSlidesAsTheTiltBeginsIsMarked) {
   EXPECT_TRUE(result["failed_as_tilt_began"].get<bool>());
   const auto [header, row] = first_csv_row(out);
   EXPECT_EQ(csv_cell(header, row, "failed_as_tilt_began"), "true") << row;
+  // A slope sliding from the first step runs away too; the table carries result.json's angle.
+  ASSERT_TRUE(result["runaway_angle_deg"].is_number());
+  EXPECT_EQ(std::stod(csv_cell(header, row, "runaway_angle_deg")), result["runaway_angle_deg"].get<double>()) << row;
   const std::string md = read_text(out + "/results.md");
   EXPECT_NE(md.find("(as the tilt began)"), std::string::npos) << md;      // the run's row
   EXPECT_NE(md.find("1/1 (1 as the tilt began)"), std::string::npos) << md;  // its group's

@@ -258,7 +258,9 @@ def reinforcement_section(groups, angles_by_seed, presets):
              "Each stabilized case against B1 on the same packing seeds and frozen as deep (on Box2D the",
              "free depth alone moves B1's angle by up to 1.6 deg, docs/economy.md), beside the lab's gain",
              "between the midpoints of the two experiment ranges. The frozen depth is the scene's",
-             "`tilt.freeze_below_depth_m` unless the case varied it.", ""]
+             "`tilt.freeze_below_depth_m` unless the case varied it. Where both runs recorded their",
+             "run-away angle, the pair is read there too: a slope that creeps passes 1 mm early, and the",
+             "run-away angle cannot be passed by creep (docs/failure-criteria.md).", ""]
     controls = {}  # (engine, preset, frozen depth) -> the B1 case frozen so, varied in nothing else
     for (case, engine, preset), runs in groups.items():
         varied = varied_values(runs[0])
@@ -290,8 +292,30 @@ def reinforcement_section(groups, angles_by_seed, presets):
         stiffness = [stiffness_of(r) for r in (control[1], runs[0])]
         unlike = "" if stiffness[0] == stiffness[1] else (
             f"; not a clean pair: {control[0]} ran at {stiffness[0]}, {case} at {stiffness[1]}")
-        lines.append(f"{where} over {control[0]}, {seeds_named(seeds)}: {b:.2f} -> {c:.2f} deg, {c - b:+.2f}{lab}{unlike}.")
+        lines.append(f"{where} over {control[0]}, {seeds_named(seeds)}: {b:.2f} -> {c:.2f} deg, {c - b:+.2f}{lab}"
+                     f"{runaway_pair(groups[(control[0], engine, preset)], runs, seeds)}{unlike}.")
     return lines
+
+
+def runaway_by_seed(runs):
+    """{seed: run-away angle} of the runs that recorded one (results.csv runaway_angle_deg;
+    blank in rows archived before session 41 whose result.json was gone by then)."""
+    return {r["seed"]: float(r["runaway_angle_deg"]) for r in runs
+            if r["status"] == "completed" and r.get("runaway_angle_deg")}
+
+
+def runaway_pair(control_runs, case_runs, seeds):
+    """The same pair read at run-away, over those of the paired seeds where both ran away
+    and say so. A slope that creeps passes 1 mm early, and a control that creeps more than
+    the case it is compared with (a freed bed does) makes a reinforcement look stronger at
+    1 mm than it is; the run-away angle cannot be passed by creep."""
+    base, case = runaway_by_seed(control_runs), runaway_by_seed(case_runs)
+    both = [s for s in seeds if s in base and s in case]
+    if not both:
+        return ""
+    b, c = statistics.mean(base[s] for s in both), statistics.mean(case[s] for s in both)
+    over = "" if len(both) == len(seeds) else f" ({seeds_named(both)})"
+    return f"; at run-away{over} {b:.2f} -> {c:.2f}, {c - b:+.2f}"
 
 
 def seeds_named(seeds):

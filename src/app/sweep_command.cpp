@@ -294,7 +294,7 @@ int collect(const Sweep& sweep, bool quiet) {
   }
   for (const std::string& p : pointers) csv += "," + p;
   csv += ",status,failure_angle_deg,experiment_low_deg,experiment_high_deg,within_experiment,slip_shape,slip_max_depth_m,wall_time_s,"
-         "held_to_slope_deg,failed_as_tilt_began\n";
+         "held_to_slope_deg,failed_as_tilt_began,runaway_angle_deg\n";
   struct Group {
     std::vector<double> angles;
     std::vector<double> held;  // slopes held to by runs that never failed
@@ -321,6 +321,7 @@ int collect(const Sweep& sweep, bool quiet) {
     const nlohmann::json within = r.is_object() && r.contains("reference") ? r["reference"].value("within_experiment", nlohmann::json())
                                                                             : nlohmann::json();
     const nlohmann::json slip = r.is_object() ? r.value("slip_surface", nlohmann::json::object()) : nlohmann::json::object();
+    const nlohmann::json runaway = o.state == RunState::Completed ? r.value("runaway_angle_deg", nlohmann::json()) : nlohmann::json();
     const nlohmann::json held = held_to_slope_deg(o);
     const bool began = failed_as_tilt_began(o);
     csv += run.label + "," + run.scene_name + "," + run.engine + "," + std::to_string(run.seed);
@@ -332,7 +333,9 @@ int collect(const Sweep& sweep, bool quiet) {
            "," + (r.is_object() && r.contains("wall_time_s") ? exact(r["wall_time_s"].get<double>()) : "") + "," +
            (held.is_number() ? exact(held.get<double>()) : "") + "," +
            // Blank for a run that did not fail, or whose result.json predates the field.
-           (angle.is_number() && r.contains("failed_as_tilt_began") ? (began ? "true" : "false") : "") + "\n";
+           (angle.is_number() && r.contains("failed_as_tilt_began") ? (began ? "true" : "false") : "") + "," +
+           // The slope at run-away, the failure criterion a creeping slope cannot read early.
+           (runaway.is_number() ? exact(runaway.get<double>()) : "") + "\n";
     std::string params;
     for (const auto& [p, v] : run.parameters) params += (params.empty() ? "" : ", ") + last_token(p) + " = " + v;
     md_runs += "| " + run.label + " | " + status + " | " + (held.is_number() ? "none by " + angle_text(held) : angle_text(angle) + (began ? " (as the tilt began)" : "")) +

@@ -157,19 +157,23 @@ class ReportTest(unittest.TestCase):
         freed = ranged(row("C1", "box2d", "rods-paper", 1, 24.0), 27.0, 29.0)
         freed["/tilt/freeze_below_depth_m"] = "0.15"
         freed["label"] += "-freeze_below_depth_m=0.15"
+        deep["runaway_angle_deg"] = "22.5"  # the freed bed creeps: 1 mm at 20.0, run-away 2.5 deg later
         stiffer = ranged(row("C2", "box2d", "rods-paper", 1, 26.0), 31.0, 32.0)
         stiffer["source"] = "docs/data/long-runs/C2 (tools/long-run, stiffness x0.001)"
         write_csv(self.runs / "results.csv", [
             ranged(row("B1", "box2d", "rods-paper", 1, 21.0), 24.0, 26.5), deep, freed, stiffer,
-            ranged(row("C1", "box2d", "rods-paper", 1, 25.0), 27.0, 29.0),
-            ranged(row("D1", "box2d", "rods-paper", 1, 20.5), 27.0, 29.0),
+            dict(ranged(row("C1", "box2d", "rods-paper", 1, 25.0), 27.0, 29.0), runaway_angle_deg="25.5"),
+            dict(ranged(row("D1", "box2d", "rods-paper", 1, 20.5), 27.0, 29.0), runaway_angle_deg="21.25"),
             ranged(row("D2", "box2d", "rods-paper", 2, 21.0), 29.0, 32.0)])
         self.assertEqual(self.report().returncode, 0)
         text = self.page.read_text()
         # Lab gains between range midpoints: C1 28.0 - 25.25, D1 the same.
         self.assertIn("- box2d, rods-paper, C1 over B1, seed 1: 21.00 -> 25.00 deg, +4.00 (lab +2.75).", text)
+        # Read at run-away as well where both runs recorded it: there D1 lies below its control.
         self.assertIn("- box2d, rods-paper, D1 over B1 (freeze_below_depth_m = 0.13), seed 1: "
-                      "20.00 -> 20.50 deg, +0.50 (lab +2.75).", text)
+                      "20.00 -> 20.50 deg, +0.50 (lab +2.75); at run-away 22.50 -> 21.25, -1.25.", text)
+        # C1 has a run-away angle but the table's B1 has none: no run-away reading is made up.
+        self.assertIn("- box2d, rods-paper, C1 over B1, seed 1: 21.00 -> 25.00 deg, +4.00 (lab +2.75).\n", text)
         self.assertIn("- box2d, rods-paper, D2 over B1 (freeze_below_depth_m = 0.13): no packing seed failed on both yet.", text)
         self.assertIn("- box2d, rods-paper, C1 (freeze_below_depth_m = 0.15): no B1 frozen below 15 cm run yet.", text)
         self.assertIn("+5.00 (lab +6.25); not a clean pair: B1 ran at the scene's stiffness, C2 at stiffness x0.001.", text)
